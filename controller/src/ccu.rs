@@ -68,6 +68,8 @@ pub enum Reason {
     SocLow,
     SocHigh,
     Map,
+    /// The predictive charging strategy's schedule switches the ICE off.
+    Schedule,
     Stopped,
 }
 
@@ -99,11 +101,15 @@ pub struct Signals {
     pub w_ice: f64,
 }
 
+/// TC1 (3.64) and TC3 (3.66): the ICE is needed when the EM's electrical power comes
+/// within this margin of the battery's discharge limit [W].
+pub const TC1_POWER_MARGIN: f64 = 30000.0;
+
 /// TC1 (3.64): start — EM power or current near the discharge limits, or kickdown, while
 /// the battery is not near its charge limits. Written clause by clause as printed (3.64).
 #[allow(clippy::nonminimal_bool)]
 pub fn tc1(l: &Limits, s: &Signals, p_kickdown: f64) -> bool {
-    (s.p_em > l.p_dchg - 30000.0 && s.p_bat > l.p_chg + 5000.0 && s.i_bat > l.i_chg + 10.0)
+    (s.p_em > l.p_dchg - TC1_POWER_MARGIN && s.p_bat > l.p_chg + 5000.0 && s.i_bat > l.i_chg + 10.0)
         || (s.i_em > l.i_dchg - 50.0 && s.p_bat > l.p_chg + 5000.0 && s.i_bat > l.i_chg + 10.0)
         || (s.p_em_pedal > p_kickdown && s.p_bat > l.p_chg + 5000.0 && s.i_bat > l.i_chg + 10.0)
 }
@@ -116,6 +122,13 @@ pub fn tc2(s: &Signals, w_idle: f64) -> bool {
 /// TC3 (3.66): enter the hysteresis — EM power and current well below the discharge limits.
 pub fn tc3(l: &Limits, s: &Signals) -> bool {
     s.p_em < l.p_dchg - 30000.0 && s.i_em < l.i_dchg - 50.0
+}
+
+/// A stop the PCS schedules (strategy 2): TC3 with the same 10 kW / 10 A band below it that
+/// separates TC3 from TC5 in (3.66)/(3.68), so that a demand hovering at TC1's start
+/// threshold (P_dchg − 30 kW) does not stop and restart the ICE every few tenths of a second.
+pub fn scheduled_stop(l: &Limits, s: &Signals) -> bool {
+    s.p_em < l.p_dchg - 40000.0 && s.i_em < l.i_dchg - 60.0
 }
 
 /// TC4 (3.67): overcharging — straight to off, no hysteresis.
@@ -144,6 +157,11 @@ pub struct Requests {
     pub map: bool,
     /// SOC at or above SOC_max: the ICE may not run.
     pub forbidden: bool,
+    /// The predictive charging strategy schedules the ICE off (strategy 2): a running ICE
+    /// stops as soon as the EM demand is well below the battery's limits
+    /// ([`scheduled_stop`]), without waiting for the driver to brake (TC6) — the schedule is
+    /// the ICE state the vehicle follows (thesis §3.4.5, Fig. 3.44).
+    pub scheduled_off: bool,
 }
 
 /// The machine's memory.
@@ -235,6 +253,8 @@ impl IceMachine {
                     Some((IceState::Stopping, Reason::SocHigh))
                 } else if tc4(l, s) {
                     Some((IceState::Stopping, Reason::Tc4))
+                } else if r.scheduled_off && !st.forced_on && scheduled_stop(l, s) {
+                    Some((IceState::Stopping, Reason::Schedule))
                 } else if !hold && tc3(l, s) {
                     Some((IceState::Hysteresis, Reason::Tc3))
                 } else {
@@ -246,6 +266,8 @@ impl IceMachine {
                     Some((IceState::Stopping, Reason::SocHigh))
                 } else if tc6(l, s, st.time_in_state >= self.hysteresis_time) {
                     Some((IceState::Stopping, Reason::Tc6))
+                } else if r.scheduled_off && !st.forced_on && scheduled_stop(l, s) {
+                    Some((IceState::Stopping, Reason::Schedule))
                 } else if tc5(l, s) {
                     Some((IceState::On, Reason::Tc5))
                 } else if hold {
@@ -496,14 +518,17 @@ mod tests {
             assert_eq!(s.last_reason, Reason::SocHigh);
         }
         let mut off = m.initial_state();
-        assert_eq!(run(&m, &mut off, &kick, &Requests { map: true, forbidden: true }, 0.95, 1.0), vec![IceState::Off]);
+        assert_eq!(
+            run(&m, &mut off, &kick, &Requests { map: true, forbidden: true, ..none }, 0.95, 1.0),
+            vec![IceState::Off]
+        );
     }
 
     #[test]
     fn map_requests_respect_the_minimum_off_time_and_hold_the_ice_on() {
         let m = machine();
         let q = Signals { w_ice: 0.0, ..quiet() };
-        let map = Requests { map: true, forbidden: false };
+        let map = Requests { map: true, ..Requests::default() };
         let mut st = IceMachineState { time_in_state: 0.0, ..m.initial_state() };
         // Just stopped: the map waits 2 s.
         for _ in 0..1998 {
@@ -577,7 +602,7 @@ mod tests {
                 p_driver: 2.0 * rnd() - 1.0,
                 w_ice: 200.0 * rnd(),
             };
-            let r = Requests { map: rnd() < 0.5, forbidden: rnd() < 0.02 };
+            let r = Requests { map: rnd() < 0.5, forbidden: rnd() < 0.02, scheduled_off: false };
             let soc = 0.25 + 0.75 * rnd();
             let before = st.state;
             let after = m.step(&mut st, &s, &r, soc, 0.01);

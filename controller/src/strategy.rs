@@ -336,6 +336,18 @@ impl Strategy {
 
     /// One step of length `h` from the inputs at its start.
     pub fn step(&self, st: &mut StrategyState, input: &Inputs, h: f64) -> Outputs {
+        self.step_planned(st, input, h, None)
+    }
+
+    /// One step with the ICE schedule of the predictive charging strategy (strategy 2,
+    /// thesis §3.4): `plan` = `Some(ζ)` replaces the mode map's ICE request (ζ = on keeps
+    /// the ICE running on its engine-speed line also while braking or at standstill, as the
+    /// quasistatic model plans it; ζ = off stops a running ICE once the EM demand allows,
+    /// TC3, without the braking hysteresis of TC6); the CCU's rules stay on top — TC1
+    /// (battery limit, kickdown) starts, TC5 keeps it on under high demand, the SOC guards
+    /// (forced on near SOC_min, no ICE at SOC_max) and the minimum off time.
+    /// `None` is [`Self::step`].
+    pub fn step_planned(&self, st: &mut StrategyState, input: &Inputs, h: f64, plan: Option<bool>) -> Outputs {
         let h = finite_or(h, 0.0).max(0.0);
         let pedal_acc = finite_or(input.pedal_acc, 0.0).clamp(0.0, 1.0);
         let pedal_brake = finite_or(input.pedal_brake, 0.0).clamp(0.0, 1.0);
@@ -380,8 +392,13 @@ impl Strategy {
             p_driver: pedal_acc - pedal_brake,
             w_ice,
         };
+        let map_request = match plan {
+            Some(on) => on,
+            None => map_mode != MapMode::Electric && !braking && !standstill,
+        };
         let requests =
-            Requests { map: map_mode != MapMode::Electric && !braking && !standstill, forbidden: soc >= self.soc_max };
+            Requests { map: map_request, forbidden: soc >= self.soc_max, scheduled_off: plan == Some(false) };
+        let planned_on = plan == Some(true);
         let previous = st.ice.state;
         let ice_state = self.ice.step(&mut st.ice, &signals, &requests, soc, h);
         if ice_state != previous && ice_state.running() && !previous.running() {
@@ -496,7 +513,8 @@ impl Strategy {
                         let w_target =
                             self.engine_speed.target(v, style).clamp(e.speed_idle.value, e.speed_max.value).max(1.0);
                         let t_line = self.ecvt.line_torque_at_speed(w_target);
-                        let t = (if braking || standstill { p_ice / w_target } else { t_line })
+                        let idle_down = (braking || standstill) && !planned_on;
+                        let t = (if idle_down { p_ice / w_target } else { t_line })
                             .min(p_ceiling / w_target)
                             .max(p_floor / w_target)
                             .clamp(0.0, e.full_load_torque(w_target));

@@ -19,12 +19,13 @@ fn load(name: &str) -> Cycle {
 
 /// (file, duration [s], published distance [km], decimals of the published figure, source
 /// of the figure). The tolerance is half a unit of the published figure's last digit.
-const PUBLISHED: [(&str, f64, f64, i32, &str); 9] = [
+const PUBLISHED: [(&str, f64, f64, i32, &str); 10] = [
     ("wltc_3b", 1800.0, 23.266, 3, "SPEC §7; UN GTR No. 15 Annex 1"),
     ("udds", 1369.0, 11.99, 2, "SPEC §7; US EPA"),
     ("hwfet", 765.0, 16.507, 3, "SPEC §7; US EPA"),
     ("us06", 600.0, 12.888, 3, "SPEC §7; US EPA"),
     ("nedc", 1180.0, 11.01, 2, "SPEC §7; UN ECE R83 (11.007 km theoretical)"),
+    ("wltc_3b_twice", 3600.0, 46.53, 2, "twice UN GTR No. 15 Annex 1 class 3b (2 x 23.266 km)"),
     ("wltc_3b_low", 589.0, 3.095, 3, "UN GTR No. 15 Annex 1, class 3b phase Low"),
     ("wltc_3b_medium", 433.0, 4.756, 3, "UN GTR No. 15 Annex 1, class 3b phase Medium"),
     ("wltc_3b_high", 455.0, 7.162, 3, "UN GTR No. 15 Annex 1, class 3b phase High"),

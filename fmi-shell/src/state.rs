@@ -153,15 +153,16 @@ pub fn decode<S: for<'de> Deserialize<'de>>(
     if crc32fast::hash(body) != le_u32(crc) {
         return Err(StateError::Checksum);
     }
+    // The FMU's identity first (a state of another FMU is that, whatever its version).
     let found = le_u32(take(body, &mut at, 4)?);
-    if found != model_version {
-        return Err(StateError::ModelVersion { found, expected: model_version });
-    }
     let guid_len = take(body, &mut at, 2)?;
     let guid_len = u16::from_le_bytes([guid_len[0], guid_len[1]]) as usize;
     let their_guid = String::from_utf8_lossy(take(body, &mut at, guid_len)?).into_owned();
     if their_guid != guid {
         return Err(StateError::ForeignGuid(their_guid));
+    }
+    if found != model_version {
+        return Err(StateError::ModelVersion { found, expected: model_version });
     }
     let mut len = [0u8; 8];
     len.copy_from_slice(take(body, &mut at, 8)?);

@@ -2,14 +2,15 @@
 //! strategy, driveability controller, predictive charging strategy), behind the interface
 //! of SPEC §3.
 //!
-//! Status: strategy 0 (the rule-based initial layout, issue #5) and strategy 1 (the
-//! driveability controller, issue #6) are the operating strategy of the plain-Rust crate
-//! `hev_controller`, which this crate maps onto the FMU variables. Strategy 2 (+ predictive
-//! charging strategy, issue #7) is not implemented yet: initialisation logs a warning and
-//! runs strategy 1. `style` = `style_fixed` when `style_mode` = 1, else the classifier's
-//! (0.5 for the first 60 s; reported in every strategy, used by strategy 1);
-//! `pcs_ice_on`/`pcs_soc_plan` stay false/0 until issue #7.
+//! Strategy 0 (the rule-based initial layout) and strategy 1 (the driveability controller)
+//! are the operating strategy of the plain-Rust crate `hev_controller`, which this crate
+//! maps onto the FMU variables. Strategy 2 adds the predictive charging strategy of crate
+//! `hev_pcs` ([`pcs`]): the DP over `pcs_cycle_file` is solved when the FMU is configured
+//! and initialised, and its policy gives the ICE request at run time (`pcs_ice_on`,
+//! `pcs_soc_plan`). `style` = `style_fixed` when `style_mode` = 1, else the classifier's
+//! (0.5 for the first 60 s; reported in every strategy, used by strategies 1 and 2).
 
+pub mod pcs;
 pub mod variables;
 
 use fmi_shell::{Environment, FmuInfo, Logger, Model, ModelError, Values};
@@ -17,6 +18,7 @@ use hev_controller::{Inputs, Outputs, Strategy, StrategyState};
 use hev_data::VehicleData;
 use serde::{Deserialize, Serialize};
 
+use crate::pcs::{Pcs, PcsRun};
 use crate::variables::*;
 
 /// The controller configured from its parameters and data file.
@@ -30,8 +32,10 @@ pub struct Hcu {
     pub pcs_soc_grid: i32,
     pub pcs_soc_final: f64,
     pub pcs_dt: f64,
-    /// The operating strategy (strategy 0, or 1 with the driveability controller).
+    /// The operating strategy (strategy 0, or 1 and 2 with the driveability controller).
     pub controller: Strategy,
+    /// The solved predictive charging strategy (strategy 2).
+    pub pcs: Option<Pcs>,
 }
 
 /// The controller's dynamic state.
@@ -41,6 +45,8 @@ pub struct HcuState {
     pub steps: u64,
     /// The operating strategy's memory.
     pub strategy: StrategyState,
+    /// The PCS schedule's memory (strategy 2).
+    pub pcs: Option<PcsRun>,
 }
 
 /// Style the classifier reports before its first evaluation (thesis §3.3.1: 0.5 for the
@@ -61,11 +67,19 @@ classifier (2 s moving average, evaluated every 60 s over a weighted 180 s windo
 relative speed-limit excess), the engine speed as a function of vehicle speed and style (eco / normal / \
 sporty lines, interpolated; ICE torque on the eCVT line at that speed, the EG holds the speed), the \
 style-dependent pedal response and a feed-forward limit of the EM torque from the battery limits. \
-<code>strategy</code> = 2 (predictive charging) is not implemented yet: initialisation logs a warning \
-and strategy 1 runs. <code>style</code> = <code>style_fixed</code> when <code>style_mode</code> = 1, \
-else the classifier's (0.5 for the first 60 s); <code>w_ice_target</code> is the ICE target speed; \
-<code>pcs_ice_on</code> and <code>pcs_soc_plan</code> stay false / 0.</p>\n<p>The outputs are computed in each <code>fmi2DoStep</code> from the inputs at its \
-start (no direct feed-through); before the first step they are zero (false).</p>\n";
+<code>strategy</code> = 2 adds the predictive charging strategy (§3.4): the drive cycle \
+<code>pcs_cycle_file</code> is precalculated with a quasistatic vehicle model (3.89)&ndash;(3.102) and the style's \
+engine-speed line, and a dynamic programme over the SOC (<code>pcs_soc_grid</code> points, step <code>pcs_dt</code>) \
+finds the ICE on/off schedule of least fuel that ends at <code>pcs_soc_final</code>; this is solved during \
+initialisation (a missing or unreadable cycle, or a cycle the vehicle cannot follow, fails \
+<code>fmi2ExitInitializationMode</code> with the reason logged; a target the cycle cannot reach is a warning). \
+At run time, once per PCS step, the DP's policy at the measured SOC gives <code>pcs_ice_on</code>, which replaces the \
+mode map's ICE request; kickdown, the battery limits and the SOC guards still start the ICE. \
+<code>pcs_soc_plan</code> is the planned SOC. <code>style</code> = <code>style_fixed</code> when \
+<code>style_mode</code> = 1, else the classifier's (0.5 for the first 60 s; the PCS plans with 0.5 then); \
+<code>w_ice_target</code> is the ICE target speed.</p>\n<p>The outputs are computed in each <code>fmi2DoStep</code> from the inputs at its \
+start (no direct feed-through); before the first step they are zero (false), except <code>style</code> and, with \
+strategy 2, <code>pcs_ice_on</code> / <code>pcs_soc_plan</code> (the plan's first step).</p>\n";
 
 /// The strategy's inputs from the FMU's input variables.
 fn inputs(io: &Values) -> Inputs {
@@ -119,6 +133,9 @@ impl Model for Hcu {
         documentation_html: DOCUMENTATION,
     };
 
+    /// 2: the state carries the PCS schedule's memory.
+    const STATE_VERSION: u32 = 2;
+
     fn configure(values: &Values, env: &Environment<'_>) -> Result<Self, ModelError> {
         let param_file = &values[PARAM_FILE];
         let default = env.resource(hev_data::DEFAULT_FILE_NAME).map_err(|e| e.0);
@@ -133,31 +150,80 @@ impl Model for Hcu {
         }
         let style_fixed = (values[STYLE_MODE] == 1).then_some(values[STYLE_FIXED]);
         let strategy = values[STRATEGY];
+        let pcs = if strategy == 2 {
+            let style = style_fixed.unwrap_or(STYLE_DEFAULT);
+            let p = Pcs::configure(
+                &data,
+                &values[PCS_CYCLE_FILE],
+                values[PCS_SOC_GRID],
+                pcs_soc_final,
+                values[PCS_DT],
+                style,
+            )
+            .map_err(ModelError)?;
+            env.log.event(&format!(
+                "PCS: cycle '{}' precalculated ({} steps of {} s, style {style}), cost-to-go on {} SOC points",
+                p.cycle_name,
+                p.profile.len(),
+                p.profile.dt,
+                values[PCS_SOC_GRID]
+            ));
+            Some(p)
+        } else {
+            None
+        };
+        let mut controller = Strategy::from_data(&data).with_driveability(strategy >= 1).with_style(style_fixed);
+        if pcs.is_some() {
+            // The schedule plans the SOC down to SOC_min itself (and its policy switches the
+            // ICE on before the window is left), so the CCU's low-SOC guard moves down to
+            // SOC_min with the same hysteresis: a safety net, not a second plan.
+            let band = controller.ice.soc_force_release - controller.ice.soc_force_on;
+            controller.ice.soc_force_on = data.battery.soc_min.value;
+            controller.ice.soc_force_release = data.battery.soc_min.value + band;
+        }
         Ok(Hcu {
+            pcs,
+            controller,
             strategy,
             style_fixed,
             pcs_cycle_file: values[PCS_CYCLE_FILE].clone(),
             pcs_soc_grid: values[PCS_SOC_GRID],
             pcs_soc_final,
             pcs_dt: values[PCS_DT],
-            controller: Strategy::from_data(&data).with_driveability(strategy >= 1).with_style(style_fixed),
             data,
         })
     }
 
-    fn initialize(&self, _t0: f64, io: &mut Values, log: &Logger) -> Result<HcuState, ModelError> {
+    fn initialize(&self, t0: f64, io: &mut Values, log: &Logger) -> Result<HcuState, ModelError> {
         io[STYLE] = self.style_fixed.unwrap_or(STYLE_DEFAULT);
-        if self.strategy >= 2 {
-            log.warning(
-                "hev_hcu: strategy 2 (driveability controller + predictive charging strategy, issue #7) is not \
-implemented yet; running strategy 1 (driveability controller) instead",
-            );
-        }
-        Ok(HcuState { steps: 0, strategy: self.controller.initial_state(io[SOC]) })
+        let pcs = match &self.pcs {
+            Some(p) => {
+                let (run, first_on, warning) = p.plan(io[SOC], t0).map_err(ModelError)?;
+                if let Some(w) = warning {
+                    log.warning(&w);
+                }
+                let end = run.plan_soc.last().copied().unwrap_or(io[SOC]);
+                log.event(&format!("PCS: planned from SOC {} to {end:.4}", io[SOC]));
+                io[PCS_ICE_ON] = first_on;
+                io[PCS_SOC_PLAN] = io[SOC];
+                Some(run)
+            }
+            None => None,
+        };
+        Ok(HcuState { steps: 0, strategy: self.controller.initial_state(io[SOC]), pcs })
     }
 
-    fn do_step(&self, state: &mut HcuState, _t: f64, h: f64, io: &mut Values, _log: &Logger) -> Result<(), ModelError> {
-        let out = self.controller.step(&mut state.strategy, &inputs(io), h);
+    fn do_step(&self, state: &mut HcuState, t: f64, h: f64, io: &mut Values, _log: &Logger) -> Result<(), ModelError> {
+        let plan = match (&self.pcs, state.pcs.as_mut()) {
+            (Some(p), Some(run)) => {
+                let (on, soc_plan) = p.follow(run, t, io[SOC]);
+                io[PCS_ICE_ON] = on;
+                io[PCS_SOC_PLAN] = soc_plan;
+                Some(on)
+            }
+            _ => None,
+        };
+        let out = self.controller.step_planned(&mut state.strategy, &inputs(io), h, plan);
         write_outputs(&out, state.strategy.ice.starts, io);
         state.steps += 1;
         Ok(())

@@ -94,4 +94,6 @@ pub const EM_TORQUE_REQUEST: RealVar = real_var(VARIABLES, "em_torque_request");
 pub const P_ICE_DEM: RealVar = real_var(VARIABLES, "p_ice_dem");
 pub const P_BAT_MAX: RealVar = real_var(VARIABLES, "p_bat_max");
 pub const P_BAT_MIN: RealVar = real_var(VARIABLES, "p_bat_min");
+pub const PCS_ICE_ON: BooleanVar = boolean_var(VARIABLES, "pcs_ice_on");
+pub const PCS_SOC_PLAN: RealVar = real_var(VARIABLES, "pcs_soc_plan");
 pub const ICE_STARTS: IntegerVar = integer_var(VARIABLES, "ice_starts");

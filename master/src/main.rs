@@ -169,8 +169,21 @@ fn default_fmu_dir() -> PathBuf {
     }
 }
 
-fn settings(args: &RunArgs, manoeuvre: bool) -> Result<Vec<Setting>, String> {
+/// The FMU settings of a run; `cycle` is the run's drive cycle (handed to the PCS with
+/// strategy 2 unless `pcs_cycle_file` is set explicitly).
+fn settings(args: &RunArgs, cycle: Option<&std::path::Path>) -> Result<Vec<Setting>, String> {
     let mut out = vec![Setting { name: "hcu.strategy".into(), value: args.strategy.to_string() }];
+    let pcs_file_set =
+        args.set.iter().any(|s| s.split('=').next().is_some_and(|n| n.trim().ends_with("pcs_cycle_file")));
+    if args.strategy == 2 && !pcs_file_set {
+        let Some(path) = cycle else {
+            return Err("--strategy 2 plans over a drive cycle: run it with --cycle FILE (a manoeuvre has no cycle), \
+                        or --set pcs_cycle_file=FILE"
+                .to_owned());
+        };
+        let path = std::path::absolute(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        out.push(Setting { name: "hcu.pcs_cycle_file".into(), value: path.display().to_string() });
+    }
     let fixed = |x: f64| {
         vec![
             Setting { name: "hcu.style_mode".into(), value: "1".into() },
@@ -183,7 +196,7 @@ fn settings(args: &RunArgs, manoeuvre: bool) -> Result<Vec<Setting>, String> {
         Style::Normal => fixed(0.5),
         Style::Sporty => fixed(1.0),
     });
-    if manoeuvre {
+    if cycle.is_none() {
         out.push(Setting { name: "plant.driver_mode".into(), value: "1".into() });
     }
     for s in &args.set {
@@ -204,13 +217,13 @@ fn fuel_data() -> Result<FuelData, String> {
 
 fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
     let root = project_root();
-    let (mut stimulus, label): (Box<dyn Stimulus>, String) = match &args.manoeuvre {
-        Some(name) => (Box::new(Manoeuvre::named(name)?), name.clone()),
+    let (mut stimulus, label, cycle_path): (Box<dyn Stimulus>, String, Option<PathBuf>) = match &args.manoeuvre {
+        Some(name) => (Box::new(Manoeuvre::named(name)?), name.clone(), None),
         None => {
             let path = args.cycle.clone().unwrap_or_else(|| root.join("cycles").join("wltc_3b.csv"));
             let cycle = CycleStimulus::from_file(&path)?;
             let label = cycle.name().to_owned();
-            (Box::new(cycle), label)
+            (Box::new(cycle), label, Some(path))
         }
     };
     if !(args.step.is_finite() && args.step > 0.0) {
@@ -229,7 +242,7 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
         step: args.step,
         output_interval: args.output_interval,
         order: if args.order == StepOrder::Jacobi { Order::Jacobi } else { Order::GaussSeidel },
-        settings: settings(args, args.manoeuvre.is_some())?,
+        settings: settings(args, cycle_path.as_deref())?,
         logging: args.debug_logging,
         profile,
     };

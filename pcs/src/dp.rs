@@ -156,6 +156,11 @@ pub struct DpSolver {
     node_r: Vec<f64>,
     pos_off: Vec<f64>,
     pos_on: Vec<f64>,
+    /// Start penalty of the last backward recursion [kg] (`None`: not solved yet).
+    solved_penalty: Option<f64>,
+    /// SOC grid of the last backward recursion: first node and 1 / spacing.
+    x0: f64,
+    inv_dx: f64,
 }
 
 impl DpSolver {
@@ -186,17 +191,42 @@ impl DpSolver {
             node_r: vec![0.0; grid],
             pos_off: vec![0.0; grid],
             pos_on: vec![0.0; grid],
+            solved_penalty: None,
+            x0: 0.0,
+            inv_dx: 1.0,
         })
     }
 
+    /// Steps of the problem this workspace holds.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
     /// Solves the problem of `options` over `profile` (whose length must be this
-    /// workspace's steps).
+    /// workspace's steps): [`Self::backward`], then [`Self::forward`] from `soc_init`.
     pub fn solve(
         &mut self,
         model: &QuasistaticModel,
         profile: &CycleProfile,
         options: &DpOptions,
     ) -> Result<PcsPlan, PcsError> {
+        let started = Instant::now();
+        self.backward(model, profile, options)?;
+        let mut plan = self.forward(model, profile, options)?;
+        plan.solve_time = started.elapsed();
+        Ok(plan)
+    }
+
+    /// The backward recursion (3.84)–(3.85): the cost-to-go J_k(χ) of every step and grid
+    /// node. It does not depend on `options.soc_init`, so one recursion serves every
+    /// initial SOC ([`Self::forward`]) and the run-time policy ([`Self::decide`]).
+    pub fn backward(
+        &mut self,
+        model: &QuasistaticModel,
+        profile: &CycleProfile,
+        options: &DpOptions,
+    ) -> Result<(), PcsError> {
+        self.solved_penalty = None;
         check_options(model, options)?;
         let layers_needed = if options.start_penalty > 0.0 { 2 } else { 1 };
         if profile.len() != self.steps || options.grid != self.grid || layers_needed != self.layers {
@@ -210,12 +240,12 @@ impl DpSolver {
                 layers_needed
             )));
         }
-        let started = Instant::now();
         let (n, g, layers) = (self.steps, self.grid, self.layers);
         let (x0, x1) = (model.soc_min, model.soc_max);
         let dx = (x1 - x0) / (g - 1) as f64;
         let inv_dx = 1.0 / dx;
         let dt = profile.dt;
+        (self.x0, self.inv_dx) = (x0, inv_dx);
         for i in 0..g {
             let x = if i + 1 == g { x1 } else { x0 + dx * i as f64 };
             let (u, r) = model.circuit(x);
@@ -245,7 +275,7 @@ impl DpSolver {
             let s = &profile.steps[k];
             let (p_off, p_on, fuel_on) = (s.p_bat_off, s.p_bat_on, s.fuel_on);
             let power_ok = |p: f64| p <= model.p_discharge_max && p >= model.p_charge_max - 1e-6;
-            let (off_ok, on_ok) = (power_ok(p_off), power_ok(p_on));
+            let (off_ok, on_ok) = (power_ok(p_off) && !s.ice_required, power_ok(p_on));
             // Pass 1, branch-free (vectorisable): (3.101) and (3.102) per node, in the
             // cancellation-free form I = 2P / (U + √(U² − 4 R P)); the next SOC as a grid
             // position, or −1 where the combination is infeasible.
@@ -295,66 +325,111 @@ impl DpSolver {
                 *dst = *src as f32;
             }
         }
-        // Forward pass with the continuous SOC.
+        self.solved_penalty = Some(pen);
+        Ok(())
+    }
+
+    /// The optimal control in step `k` at the actual SOC `soc` (off the grid), the ICE
+    /// having been on in the step before (`prev_on`): both controls are evaluated with the
+    /// quasistatic model from the continuous SOC and J_{k+1} interpolated; the cheaper wins
+    /// (ties: off). This is the DP's feedback policy ζ*(k, χ); the forward pass and the
+    /// HCU at run time both use it. Errors: not solved yet, `k` out of range, or neither
+    /// control keeps the battery within its limits.
+    pub fn decide(
+        &self,
+        model: &QuasistaticModel,
+        profile: &CycleProfile,
+        k: usize,
+        soc: f64,
+        prev_on: bool,
+    ) -> Result<Decision, PcsError> {
+        let Some(pen) = self.solved_penalty else {
+            return Err(PcsError::InvalidArgument("the backward recursion has not been run".into()));
+        };
+        let (Some(s), true) = (profile.steps.get(k), profile.len() == self.steps) else {
+            return Err(PcsError::InvalidArgument(format!("step {k} of a {}-step problem", self.steps)));
+        };
+        let (g, layers) = (self.grid, self.layers);
+        let layer_of = |on: bool| if layers == 2 && on { 1 } else { 0 };
+        let row = |on: bool| {
+            let base = ((k + 1) * layers + layer_of(on)) * g;
+            &self.j[base..base + g]
+        };
+        let (u, r) = model.circuit(soc);
+        let off = model.battery_step(soc, u, r, s.p_bat_off, profile.dt, false);
+        let on = model.battery_step(soc, u, r, s.p_bat_on, profile.dt, true);
+        let off = if s.ice_required { BatteryStep::Infeasible("TC1 starts the ICE (EM power)") } else { off };
+        let c_off = match off {
+            BatteryStep::Ok { soc, .. } => Some((interp(row(false), self.x0, self.inv_dx, soc), soc)),
+            BatteryStep::Infeasible(_) => None,
+        };
+        let c_on = match on {
+            BatteryStep::Ok { soc, .. } => {
+                let start = if prev_on || layers == 1 { 0.0 } else { pen };
+                Some((s.fuel_on + start + interp(row(true), self.x0, self.inv_dx, soc), soc))
+            }
+            BatteryStep::Infeasible(_) => None,
+        };
+        match (c_off, c_on) {
+            (Some((a, x)), Some((b, y))) => {
+                Ok(if b < a { Decision { ice_on: true, next_soc: y } } else { Decision { ice_on: false, next_soc: x } })
+            }
+            (Some((_, x)), None) => Ok(Decision { ice_on: false, next_soc: x }),
+            (None, Some((_, y))) => Ok(Decision { ice_on: true, next_soc: y }),
+            (None, None) => {
+                let why = |b: BatteryStep| match b {
+                    BatteryStep::Infeasible(w) => w,
+                    BatteryStep::Ok { .. } => "",
+                };
+                Err(PcsError::Infeasible(format!(
+                    "at t = {} s (step {k}) with SOC {soc:.4} neither ICE off ({}, {:.1} kW) nor on ({}, {:.1} kW) \
+                     keeps the battery within its limits",
+                    s.t,
+                    why(off),
+                    s.p_bat_off / 1e3,
+                    why(on),
+                    s.p_bat_on / 1e3
+                )))
+            }
+        }
+    }
+
+    /// The forward pass from `options.soc_init` after [`Self::backward`]: ζ*(k) by
+    /// [`Self::decide`], the SOC following the quasistatic model exactly, so the planned SOC
+    /// and fuel are those of the model, not of the grid. Errors when the final SOC misses
+    /// the target window (see [`DpOptions::accept_higher_final_soc`]).
+    pub fn forward(
+        &self,
+        model: &QuasistaticModel,
+        profile: &CycleProfile,
+        options: &DpOptions,
+    ) -> Result<PcsPlan, PcsError> {
+        let started = Instant::now();
+        check_options(model, options)?;
+        if self.solved_penalty != Some(options.start_penalty) {
+            return Err(PcsError::InvalidArgument(
+                "forward pass with other options than the backward recursion".into(),
+            ));
+        }
+        let (n, g, layers) = (self.steps, self.grid, self.layers);
         let mut schedule = Vec::with_capacity(n);
         let mut soc = Vec::with_capacity(n + 1);
         let mut x = options.soc_init;
         let mut prev_on = options.ice_initially_on;
         let mut fuel = 0.0;
-        let layer_of = |on: bool| if layers == 2 && on { 1 } else { 0 };
         let cost_estimate = {
-            let l = layer_of(prev_on);
-            interp(&self.j[l * g..(l + 1) * g], x0, inv_dx, x)
+            let l = if layers == 2 && prev_on { 1 } else { 0 };
+            interp(&self.j[l * g..(l + 1) * g], self.x0, self.inv_dx, x)
         };
         for (k, s) in profile.steps.iter().enumerate() {
             soc.push(x);
-            let (u, r) = model.circuit(x);
-            let row = |on: bool| {
-                let base = ((k + 1) * layers + layer_of(on)) * g;
-                &self.j[base..base + g]
-            };
-            let off = model.battery_step(x, u, r, s.p_bat_off, dt, false);
-            let on = model.battery_step(x, u, r, s.p_bat_on, dt, true);
-            let c_off = match off {
-                BatteryStep::Ok { soc, .. } => Some(interp(row(false), x0, inv_dx, soc)),
-                BatteryStep::Infeasible(_) => None,
-            };
-            let c_on = match on {
-                BatteryStep::Ok { soc, .. } => {
-                    let start = if prev_on || layers == 1 { 0.0 } else { pen };
-                    Some(s.fuel_on + start + interp(row(true), x0, inv_dx, soc))
-                }
-                BatteryStep::Infeasible(_) => None,
-            };
-            let choose_on = match (c_off, c_on) {
-                (Some(a), Some(b)) => b < a,
-                (Some(_), None) => false,
-                (None, Some(_)) => true,
-                (None, None) => {
-                    let why = |b: BatteryStep| match b {
-                        BatteryStep::Infeasible(w) => w,
-                        BatteryStep::Ok { .. } => "",
-                    };
-                    return Err(PcsError::Infeasible(format!(
-                        "at t = {} s (step {k}) with SOC {x:.4} neither ICE off ({}, {:.1} kW) nor on ({}, {:.1} kW) \
-                         keeps the battery within its limits",
-                        s.t,
-                        why(off),
-                        s.p_bat_off / 1e3,
-                        why(on),
-                        s.p_bat_on / 1e3
-                    )));
-                }
-            };
-            x = match if choose_on { on } else { off } {
-                BatteryStep::Ok { soc, .. } => soc,
-                BatteryStep::Infeasible(_) => x,
-            };
-            if choose_on {
+            let d = self.decide(model, profile, k, x, prev_on)?;
+            x = d.next_soc;
+            if d.ice_on {
                 fuel += s.fuel_on;
             }
-            schedule.push(choose_on);
-            prev_on = choose_on;
+            schedule.push(d.ice_on);
+            prev_on = d.ice_on;
         }
         soc.push(x);
         let solve_time = started.elapsed();
@@ -371,8 +446,28 @@ impl DpSolver {
             }
             before = on;
         }
-        Ok(PcsPlan { dt, grid: g, schedule, soc, fuel, final_soc: x, switches, starts, cost_estimate, solve_time })
+        Ok(PcsPlan {
+            dt: profile.dt,
+            grid: g,
+            schedule,
+            soc,
+            fuel,
+            final_soc: x,
+            switches,
+            starts,
+            cost_estimate,
+            solve_time,
+        })
     }
+}
+
+/// One decision of the DP policy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Decision {
+    /// ζ: the ICE on in this step.
+    pub ice_on: bool,
+    /// SOC at the end of the step by the quasistatic model.
+    pub next_soc: f64,
 }
 
 fn check_options(model: &QuasistaticModel, o: &DpOptions) -> Result<(), PcsError> {

@@ -19,9 +19,9 @@ pub mod dp;
 pub mod error;
 pub mod quasistatic;
 
-pub use dp::{solve, DpOptions, DpSolver, PcsPlan};
+pub use dp::{solve, Decision, DpOptions, DpSolver, PcsPlan};
 pub use error::PcsError;
-pub use quasistatic::{CycleProfile, EcvtOptimal, EngineSpeedLine, QuasistaticModel, StepPoint, Trajectory};
+pub use quasistatic::{CycleProfile, EcvtOptimal, EngineSpeedLine, QuasistaticModel, StepPoint, StyleLine, Trajectory};
 
 use hev_cycle::Cycle;
 use hev_data::VehicleData;
@@ -51,7 +51,8 @@ impl PlanOptions {
 }
 
 /// Plans the ICE schedule for `cycle`: builds the quasistatic model from `data`, the cycle
-/// profile with the engine-speed line `line` (default: [`EcvtOptimal`]), and solves the DP.
+/// profile with the engine-speed line `line` (default: [`StyleLine`], the driveability
+/// controller's f(v, style) that strategy 2 runs), and solves the DP.
 pub fn plan_cycle(
     data: &VehicleData,
     cycle: &Cycle,
@@ -63,7 +64,7 @@ pub fn plan_cycle(
     let line: &dyn EngineSpeedLine = match line {
         Some(l) => l,
         None => {
-            default_line = EcvtOptimal::from_data(data);
+            default_line = StyleLine::from_data(data);
             &default_line
         }
     };

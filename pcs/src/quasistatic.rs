@@ -28,6 +28,8 @@
 //! Everything that does not depend on the SOC is precalculated once per cycle into a
 //! [`CycleProfile`] (§3.4.3): per step and control, the battery power and the fuel mass.
 
+use hev_controller::ccu::TC1_POWER_MARGIN;
+use hev_controller::engine_speed::EngineSpeed;
 use hev_cycle::Cycle;
 use hev_data::engine::EcvtLine;
 use hev_data::{Battery, ElectricMachine, Engine, VehicleData};
@@ -67,6 +69,25 @@ impl EngineSpeedLine for EcvtOptimal {
     }
 }
 
+/// The driveability controller's engine-speed relation ω_ICE = f(v, style) (thesis §3.3.2,
+/// Fig. 3.42; [`hev_controller::engine_speed::EngineSpeed`], the same lines the HCU runs in
+/// strategies 1 and 2), whatever the requested power: the PCS plans with the speeds the
+/// ICE will actually run at.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StyleLine(pub EngineSpeed);
+
+impl StyleLine {
+    pub fn from_data(data: &VehicleData) -> Self {
+        StyleLine(EngineSpeed::from_data(data))
+    }
+}
+
+impl EngineSpeedLine for StyleLine {
+    fn engine_speed(&self, v: f64, style: f64, _p_request: f64) -> f64 {
+        self.0.target(v, style)
+    }
+}
+
 /// One precalculated step of a cycle.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepPoint {
@@ -96,6 +117,10 @@ pub struct StepPoint {
     pub p_eg: f64,
     /// Fuel mass over the step while on [kg].
     pub fuel_on: f64,
+    /// The HCU's TC1 (3.64) starts the ICE in this step whatever the schedule says (EM
+    /// electrical power above P_dchg − 30 kW): ICE off is not a control the vehicle can
+    /// follow here, so the DP treats it as infeasible.
+    pub ice_required: bool,
 }
 
 /// Everything of a cycle that does not depend on the SOC, per step of length `dt`.
@@ -374,7 +399,19 @@ impl QuasistaticModel {
         if p_em + self.aux < self.p_charge_max {
             p_em = self.p_charge_max - self.aux;
         }
-        Ok(StepPoint { t, v, a, wheel_torque, w_em, t_em, p_em, p_bat_off: p_em + self.aux, ..StepPoint::default() })
+        let ice_required = p_em > self.p_discharge_max - TC1_POWER_MARGIN;
+        Ok(StepPoint {
+            t,
+            v,
+            a,
+            wheel_torque,
+            w_em,
+            t_em,
+            p_em,
+            p_bat_off: p_em + self.aux,
+            ice_required,
+            ..StepPoint::default()
+        })
     }
 
     /// Fills the ICE-on fields of a step whose engine speed `s.w_ice` is set; `w_next` is the

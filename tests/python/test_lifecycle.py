@@ -6,6 +6,7 @@ from ctypes import byref, c_double, c_int
 import pytest
 
 from conftest import (
+    REPO,
     DISCARD,
     DO_STEP_STATUS,
     FAILED,
@@ -32,8 +33,8 @@ def test_version_and_types_platform(new_instance, any_fmu):
 
 
 @pytest.mark.parametrize("strategy", [0, 1])
-def test_implemented_strategies_initialise_without_warning(new_instance, hcu, strategy):
-    """Strategies 0 (issue #5) and 1 (issue #6) are implemented: initialisation logs no warning."""
+def test_strategies_without_a_cycle_initialise_without_warning(new_instance, hcu, strategy):
+    """Strategies 0 (issue #5) and 1 (issue #6) need no cycle: initialisation logs no warning."""
     inst = new_instance(hcu)
     assert inst.instantiate(logging_on=True)
     inst.initialize(strategy=strategy)
@@ -41,23 +42,36 @@ def test_implemented_strategies_initialise_without_warning(new_instance, hcu, st
     assert warnings == [], inst.log.text()
 
 
-def test_strategy_2_warns_and_runs_strategy_1(new_instance, hcu):
-    """Strategy 2 (issue #7, PCS) is not implemented yet: a warning says so and that strategy 1
-    runs instead; the outputs are those of strategy 1."""
-    inst = new_instance(hcu)
-    assert inst.instantiate(logging_on=True)
-    inst.initialize(strategy=2, pedal_acc=0.5, v_veh=10.0, w_em=264.0, soc=0.6, u_bat=350.0)
-    warnings = [r for r in inst.log.records if r.status == WARNING]
-    assert len(warnings) == 1, inst.log.text()
-    assert "strategy 2" in warnings[0].message and "not implemented yet" in warnings[0].message
-    assert "running strategy 1" in warnings[0].message
-    assert warnings[0].category == "logStatusWarning"
-    inst.step(0.01)
-    # Strategy 1, style 0.5 (default for the first 60 s): pedal 0.5 amplified by 1.1 below the
-    # EM corner speed (Fig. 3.37), 0.55 x 307 N.m.
-    assert inst.get("style") == pytest.approx(0.5)
-    assert inst.get("em_torque_request") == pytest.approx(0.55 * 307.0)
-    assert inst.get("em_torque_dem") == pytest.approx(0.55 * 307.0)
+def test_strategy_2_without_a_cycle_fails_initialisation_with_the_reason(new_instance, hcu):
+    """Strategy 2 (issue #7, PCS) plans over pcs_cycle_file: without it, or with a file that
+    does not exist, fmi2ExitInitializationMode fails and the message says why."""
+    for path, fragment in [("", "needs the drive cycle"), ("/nonexistent/cycle.csv", "/nonexistent/cycle.csv")]:
+        inst = new_instance(hcu)
+        assert inst.instantiate(logging_on=True)
+        inst.set(strategy=2, pcs_cycle_file=path)
+        inst.setup(0.0, None)
+        inst.enter_init()
+        expect_error(inst.raw("fmi2ExitInitializationMode", inst.c), inst.log, "pcs_cycle_file", fragment)
+
+
+def test_strategy_2_plans_at_initialisation(new_instance, hcu):
+    """Strategy 2 over the long trip from SOC 0.9: no warning, the plan starts at the actual
+    SOC; over one WLTC the target 0.3 is out of reach (all-electric ends near 0.4), which is a
+    warning, and the schedule keeps the ICE off at the start."""
+    for cycle, warned in [("wltc_3b_twice.csv", False), ("wltc_3b.csv", True)]:
+        inst = new_instance(hcu)
+        assert inst.instantiate(logging_on=True)
+        path = str(REPO / "cycles" / cycle)
+        inst.initialize(strategy=2, style_mode=1, style_fixed=0.0, pcs_cycle_file=path, soc=0.9, u_bat=350.0)
+        warnings = [r for r in inst.log.records if r.status == WARNING]
+        assert (len(warnings) == 1) == warned, inst.log.text()
+        if warned:
+            assert "above the target" in warnings[0].message
+        assert inst.get("pcs_soc_plan") == pytest.approx(0.9)
+        inst.step(1.0)
+        assert inst.get("pcs_ice_on") is False or inst.get("pcs_ice_on") == 0
+        # The planned SOC falls while the vehicle drives electrically (WLTC starts at rest).
+        assert inst.get("pcs_soc_plan") <= 0.9
 
 
 def test_strategy_0_keeps_the_driver_pedal(new_instance, hcu):

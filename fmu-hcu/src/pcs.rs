@@ -1,0 +1,129 @@
+//! The predictive charging strategy inside the HCU (strategy 2, thesis §3.4, SPEC §5).
+//!
+//! - Configuration (parameters known): the cycle `pcs_cycle_file` is read, precalculated
+//!   with the quasistatic model and the style's engine-speed line (the fixed style, or the
+//!   classifier's default 0.5 when the style is classified), and the backward recursion of
+//!   the DP is run once (`hev_pcs::DpSolver::backward`): the cost-to-go J_k(χ) of every
+//!   step and SOC grid node. It does not depend on the initial SOC.
+//! - Initialisation (the `soc` input known): the forward pass from the actual SOC gives the
+//!   planned SOC trajectory (output `pcs_soc_plan`). A target that the cycle cannot reach
+//!   (the SOC ends higher even with the ICE never on) is reported as a warning, and the
+//!   plan ends at the lowest reachable SOC.
+//! - Run time, once per PCS step k (length `pcs_dt`): the DP's policy ζ*(k, χ) is evaluated
+//!   at the *measured* SOC χ (`DpSolver::decide`), so that the schedule corrects the
+//!   difference between the quasistatic model and the vehicle instead of drifting from the
+//!   plan; output `pcs_ice_on`. The operating strategy takes ζ as its ICE request with the
+//!   CCU's safety rules on top (`Strategy::step_planned`).
+
+use hev_cycle::Cycle;
+use hev_data::VehicleData;
+use hev_pcs::{CycleProfile, DpOptions, DpSolver, QuasistaticModel, StyleLine};
+use serde::{Deserialize, Serialize};
+
+/// The solved DP of one cycle: everything the run-time policy needs.
+#[derive(Clone, Debug)]
+pub struct Pcs {
+    pub model: QuasistaticModel,
+    pub profile: CycleProfile,
+    pub solver: DpSolver,
+    pub options: DpOptions,
+    /// Name of the cycle (for messages).
+    pub cycle_name: String,
+}
+
+/// Run-time memory of the schedule (part of the HCU's FMU state).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PcsRun {
+    /// Planned SOC at the start of each PCS step and after the last.
+    pub plan_soc: Vec<f64>,
+    /// Start time of the schedule [s] (the FMU's start time).
+    pub t0: f64,
+    /// PCS step of the current decision (`None`: none taken yet).
+    pub step: Option<u64>,
+    /// The current decision ζ.
+    pub ice_on: bool,
+}
+
+impl Pcs {
+    /// Reads the cycle, precalculates it and runs the backward recursion.
+    pub fn configure(
+        data: &VehicleData,
+        cycle_file: &str,
+        grid: i32,
+        soc_final: f64,
+        dt: f64,
+        style: f64,
+    ) -> Result<Pcs, String> {
+        if cycle_file.trim().is_empty() {
+            return Err("strategy 2 (predictive charging) needs the drive cycle: set pcs_cycle_file to a cycle CSV \
+                        (hevsim run --strategy 2 --cycle FILE sets it)"
+                .to_owned());
+        }
+        let cycle = Cycle::from_csv_file(cycle_file).map_err(|e| format!("pcs_cycle_file: {e}"))?;
+        let model = QuasistaticModel::from_data(data);
+        let profile = model
+            .profile(&cycle, dt, style, &StyleLine::from_data(data))
+            .map_err(|e| format!("pcs_cycle_file {cycle_file}: {e}"))?;
+        let grid = usize::try_from(grid).map_err(|_| format!("pcs_soc_grid = {grid} must be positive"))?;
+        let mut options = DpOptions::from_data(data, soc_final);
+        options.grid = grid;
+        options.soc_final = soc_final;
+        options.accept_higher_final_soc = true;
+        let layers = if options.start_penalty > 0.0 { 2 } else { 1 };
+        let mut solver = DpSolver::new(profile.len(), grid, layers).map_err(|e| format!("PCS: {e}"))?;
+        solver.backward(&model, &profile, &options).map_err(|e| format!("PCS: {e}"))?;
+        Ok(Pcs { model, profile, solver, options, cycle_name: cycle.name().to_owned() })
+    }
+
+    /// The forward pass from the actual `soc` at `t0`: the run-time memory with the planned
+    /// SOC, the plan's first decision, and a warning when the final SOC stays above the
+    /// target window.
+    pub fn plan(&self, soc: f64, t0: f64) -> Result<(PcsRun, bool, Option<String>), String> {
+        let mut options = self.options.clone();
+        options.soc_init = soc;
+        let plan = self
+            .solver
+            .forward(&self.model, &self.profile, &options)
+            .map_err(|e| format!("PCS over '{}' from SOC {soc}: {e}", self.cycle_name))?;
+        let warning = (plan.final_soc > options.soc_final + options.final_tolerance).then(|| {
+            format!(
+                "PCS over '{}': the planned SOC ends at {:.4}, above the target {} (the cycle needs too little \
+                 energy to use the battery down to it from SOC {soc})",
+                self.cycle_name, plan.final_soc, options.soc_final
+            )
+        });
+        let first = plan.schedule.first().copied().unwrap_or(false);
+        Ok((PcsRun { plan_soc: plan.soc, t0, step: None, ice_on: options.ice_initially_on }, first, warning))
+    }
+
+    /// The decision ζ for time `t` at the measured `soc` (taken once per PCS step), and the
+    /// planned SOC at `t` (linear within the step). After the end of the cycle: off, and
+    /// the plan's final SOC.
+    pub fn follow(&self, run: &mut PcsRun, t: f64, soc: f64) -> (bool, f64) {
+        let dt = self.profile.dt;
+        let u = ((t - run.t0) / dt + 1e-9).max(0.0);
+        let k = u.floor() as u64;
+        let kk = usize::try_from(k).unwrap_or(usize::MAX);
+        let last = run.plan_soc.last().copied().unwrap_or(soc);
+        let plan_soc = match (run.plan_soc.get(kk), run.plan_soc.get(kk.saturating_add(1))) {
+            (Some(a), Some(b)) => a + (u - k as f64).min(1.0) * (b - a),
+            _ => last,
+        };
+        if kk >= self.profile.len() {
+            run.step = Some(k);
+            run.ice_on = false;
+            return (false, plan_soc);
+        }
+        if run.step != Some(k) {
+            let x = if soc.is_finite() { soc.clamp(self.model.soc_min, self.model.soc_max) } else { plan_soc };
+            // Both controls infeasible at the measured SOC: keep the plan's own SOC.
+            let decision = self
+                .solver
+                .decide(&self.model, &self.profile, kk, x, run.ice_on)
+                .or_else(|_| self.solver.decide(&self.model, &self.profile, kk, plan_soc, run.ice_on));
+            run.ice_on = decision.map(|d| d.ice_on).unwrap_or(run.ice_on);
+            run.step = Some(k);
+        }
+        (run.ice_on, plan_soc)
+    }
+}

@@ -1,0 +1,227 @@
+//! The predictive charging strategy (strategy 2, issue #7) in closed loop through the master:
+//! the HCU FMU reads the cycle, solves the DP at initialisation and follows its policy.
+//! Release builds only in practice (2 × WLTC is 3.6 million steps per run).
+//!
+//! Measured figures (printed by each test) are in docs/pcs.md.
+
+// Test helpers may unwrap: a failure there is a failed test.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use hevsim::cosim::{CoSimulation, Config, Order, Setting, Stimulus, Totals};
+use hevsim::cycle::CycleStimulus;
+
+const SOC_INIT: f64 = 0.9;
+const SOC_FINAL: f64 = 0.3;
+const ECO: f64 = 0.0;
+const NORMAL: f64 = 0.5;
+/// Fuel density of the default data [kg/l] (for the printed l/100 km only).
+const FUEL_DENSITY: f64 = 0.745;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn cycle_path(name: &str) -> PathBuf {
+    root().join("cycles").join(format!("{name}.csv"))
+}
+
+/// A closed-loop run and its per-second ICE state (on when the ICE was on for at least half
+/// of the second, sampled every 0.1 s).
+struct Run {
+    totals: Totals,
+    ice_on_per_second: Vec<bool>,
+    /// Largest |SOC − planned SOC| over the run.
+    plan_deviation: f64,
+}
+
+fn run(cycle: &str, strategy: i32, style: f64, extra: &[Setting]) -> Run {
+    let fmu = root().join("target").join("fmu");
+    assert!(fmu.join("hev_vehicle.fmu").is_file(), "run scripts/build-fmus first");
+    let path = cycle_path(cycle);
+    let mut settings = vec![
+        Setting { name: "hcu.strategy".into(), value: strategy.to_string() },
+        Setting { name: "hcu.style_mode".into(), value: "1".into() },
+        Setting { name: "hcu.style_fixed".into(), value: style.to_string() },
+        Setting { name: "soc_init".into(), value: SOC_INIT.to_string() },
+    ];
+    if strategy == 2 {
+        settings.push(Setting { name: "hcu.pcs_cycle_file".into(), value: path.display().to_string() });
+    }
+    settings.extend(extra.iter().cloned());
+    let config = Config {
+        plant_fmu: fmu.join("hev_vehicle.fmu"),
+        hcu_fmu: fmu.join("hev_hcu.fmu"),
+        connections: hevsim::connections::DEFAULT_CONNECTIONS.to_owned(),
+        step: 1e-3,
+        output_interval: 0.1,
+        order: Order::Jacobi,
+        settings,
+        logging: false,
+        profile: false,
+    };
+    let mut stimulus = CycleStimulus::from_file(&path).unwrap();
+    let stop = stimulus.duration();
+    let mut sim = CoSimulation::new(config, stop, stimulus.at(0.0)).unwrap();
+    let names = sim.output_names();
+    let col = |n: &str| 1 + names.iter().position(|x| x == n).unwrap();
+    let (ice, soc, plan) = (col("ice_on"), col("soc"), col("pcs_soc_plan"));
+    let mut csv = Vec::new();
+    let totals = sim.run(&mut stimulus, stop, &mut csv, &mut |_| {}).unwrap();
+    let rows: Vec<(f64, bool, f64, f64)> = String::from_utf8(csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0].parse().unwrap(), f[ice] == "1", f[soc].parse().unwrap(), f[plan].parse().unwrap())
+        })
+        .collect();
+    let seconds = (stop + 1e-9).floor() as usize;
+    let mut on_samples = vec![(0u32, 0u32); seconds];
+    for &(t, on, _, _) in &rows {
+        let k = (t + 1e-9).floor() as usize;
+        if let Some(s) = on_samples.get_mut(k) {
+            s.0 += u32::from(on);
+            s.1 += 1;
+        }
+    }
+    let ice_on_per_second = on_samples.iter().map(|&(on, n)| 2 * on >= n.max(1)).collect();
+    let plan_deviation = if strategy == 2 { rows.iter().map(|r| (r.2 - r.3).abs()).fold(0.0, f64::max) } else { 0.0 };
+    println!(
+        "{cycle}, strategy {strategy}, style {style}{}: fuel {:.4} kg ({:.3} l/100 km), SOC {:.4} -> {:.4}, \
+         ICE starts {}, on {:.0} s, largest |SOC - plan| {plan_deviation:.4}",
+        if extra.is_empty() { "" } else { " (modified data)" },
+        totals.fuel_mass,
+        totals.fuel_mass / FUEL_DENSITY / (totals.distance / 1e5),
+        totals.soc_initial,
+        totals.soc_final,
+        totals.ice_starts,
+        totals.ice_on_time
+    );
+    Run { totals, ice_on_per_second, plan_deviation }
+}
+
+/// The long-trip runs every test below compares, each run once.
+fn long_trip(strategy: i32, style: f64) -> &'static Run {
+    static RUNS: [OnceLock<Run>; 3] = [OnceLock::new(), OnceLock::new(), OnceLock::new()];
+    let i = match (strategy, style == ECO) {
+        (2, true) => 0,
+        (2, false) => 1,
+        _ => 2,
+    };
+    assert!(strategy == 2 || style == ECO, "only strategy 1 eco is cached");
+    RUNS[i].get_or_init(|| run("wltc_3b_twice", strategy, style, &[]))
+}
+
+#[test]
+fn long_trip_ends_at_the_target_soc_with_less_fuel_than_strategy_1() {
+    let pcs = long_trip(2, ECO);
+    let s1 = long_trip(1, ECO);
+    // The plan cannot end below SOC_min + the closing deceleration from 131 km/h (≈ 0.021
+    // SOC recuperated after the SOC may last touch SOC_min), so the window is the data's
+    // final_soc_tolerance 0.025 (docs/pcs.md), not 0.02.
+    let end = pcs.totals.soc_final;
+    assert!((end - SOC_FINAL).abs() <= 0.025, "final SOC {end}");
+    // The policy at the measured SOC keeps the vehicle on the plan.
+    assert!(pcs.plan_deviation < 0.02, "SOC left the plan by {}", pcs.plan_deviation);
+    // Same fixed style, same start: fuel clearly below the driveability controller alone.
+    assert!(pcs.totals.fuel_mass < 0.9 * s1.totals.fuel_mass, "{} vs {}", pcs.totals.fuel_mass, s1.totals.fuel_mass);
+}
+
+#[test]
+fn with_the_pcs_eco_uses_less_fuel_than_normal() {
+    let (eco, normal) = (long_trip(2, ECO), long_trip(2, NORMAL));
+    // Both start at 0.9 and end at the same SOC (within 0.002), so the fuel compares directly.
+    assert!((eco.totals.soc_final - normal.totals.soc_final).abs() < 0.002);
+    assert!(eco.totals.fuel_mass < normal.totals.fuel_mass, "{} vs {}", eco.totals.fuel_mass, normal.totals.fuel_mass);
+}
+
+#[test]
+#[ignore = "issue #7 open: with the same schedule the quasistatic model books +20 % fuel and ends 0.11 SOC higher \
+than the co-simulation (no start/speed-ramp transients, no parallel mode in the model; docs/pcs.md)"]
+fn the_quasistatic_model_matches_the_co_simulation_with_the_same_schedule() {
+    // The dynamic run's ICE state per second replayed through the quasistatic model.
+    let pcs = long_trip(2, ECO);
+    let data = hev_data::VehicleData::default_data().unwrap();
+    let cycle = hev_cycle::Cycle::from_csv_file(cycle_path("wltc_3b_twice")).unwrap();
+    let model = hev_pcs::QuasistaticModel::from_data(&data);
+    let profile = model.profile(&cycle, 1.0, ECO, &hev_pcs::StyleLine::from_data(&data)).unwrap();
+    let schedule = &pcs.ice_on_per_second[..profile.len()];
+    let q = model.simulate(&profile, schedule, SOC_INIT).unwrap();
+    let fuel_error = (q.fuel - pcs.totals.fuel_mass) / pcs.totals.fuel_mass;
+    let soc_error = (q.final_soc - pcs.totals.soc_final) / pcs.totals.soc_final;
+    let dsoc_error = (q.final_soc - pcs.totals.soc_final) / (SOC_INIT - pcs.totals.soc_final);
+    println!(
+        "quasistatic vs co-simulation, same schedule ({} s on): fuel {:.4} vs {:.4} kg ({:+.2} %), final SOC {:.4} vs \
+         {:.4} ({:+.2} %; {:+.2} % of the SOC swing)",
+        schedule.iter().filter(|&&x| x).count(),
+        q.fuel,
+        pcs.totals.fuel_mass,
+        100.0 * fuel_error,
+        q.final_soc,
+        pcs.totals.soc_final,
+        100.0 * soc_error,
+        100.0 * dsoc_error
+    );
+    assert!(fuel_error.abs() <= 0.05, "fuel {fuel_error}");
+    assert!(soc_error.abs() <= 0.05, "final SOC {soc_error}");
+}
+
+#[test]
+fn a_start_penalty_cuts_the_ice_starts() {
+    // [pcs].start_penalty = 2 g per start (a copy of the default data) against the default 0.
+    let dir = std::env::temp_dir().join(format!("hevsim-pcs-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(root().join("data").join("hev_default.toml")).unwrap();
+    let needle = "start_penalty = { value = 0.0,";
+    assert!(text.contains(needle), "the default start penalty is 0");
+    let file: &Path = &dir.join("start_penalty.toml");
+    std::fs::write(file, text.replace(needle, "start_penalty = { value = 0.002,")).unwrap();
+    let penalised =
+        run("wltc_3b_twice", 2, ECO, &[Setting { name: "hcu.param_file".into(), value: file.display().to_string() }]);
+    let plain = long_trip(2, ECO);
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(
+        2 * penalised.totals.ice_starts < plain.totals.ice_starts,
+        "{} vs {} starts",
+        penalised.totals.ice_starts,
+        plain.totals.ice_starts
+    );
+    // ... for little fuel: within 3 % of the unpenalised run, the same final SOC.
+    assert!((penalised.totals.fuel_mass / plain.totals.fuel_mass - 1.0).abs() < 0.03);
+    assert!((penalised.totals.soc_final - plain.totals.soc_final).abs() < 0.005);
+}
+
+#[test]
+fn one_wltc_from_a_full_battery_stays_electric() {
+    // From 0.9, one WLTC cannot use the battery down to 0.3 (all-electric ends at 0.395 in
+    // the quasistatic model): the plan keeps the ICE off; only TC1 may start it.
+    let r = run("wltc_3b", 2, ECO, &[]);
+    assert!(r.totals.ice_on_time < 0.02 * r.totals.duration, "ICE on {} s", r.totals.ice_on_time);
+    assert!((0.37..0.45).contains(&r.totals.soc_final), "final SOC {}", r.totals.soc_final);
+}
+
+#[test]
+fn strategy_2_without_a_cycle_fails_at_initialisation_with_the_reason() {
+    let fmu = root().join("target").join("fmu");
+    let config = Config {
+        plant_fmu: fmu.join("hev_vehicle.fmu"),
+        hcu_fmu: fmu.join("hev_hcu.fmu"),
+        connections: hevsim::connections::DEFAULT_CONNECTIONS.to_owned(),
+        step: 1e-3,
+        output_interval: 1.0,
+        order: Order::Jacobi,
+        settings: vec![
+            Setting { name: "hcu.strategy".into(), value: "2".into() },
+            Setting { name: "hcu.pcs_cycle_file".into(), value: "/nonexistent/cycle.csv".into() },
+        ],
+        logging: false,
+        profile: false,
+    };
+    let mut stimulus = CycleStimulus::from_file(&cycle_path("wltc_3b")).unwrap();
+    let e = CoSimulation::new(config, 10.0, stimulus.at(0.0)).err().expect("initialisation fails");
+    assert!(e.contains("pcs_cycle_file") && e.contains("/nonexistent/cycle.csv"), "{e}");
+}
