@@ -7,7 +7,9 @@
 //! - [`connections`]: the connection list as data, validated against both descriptions;
 //! - [`cosim`]: initialisation exchange and the Jacobi / Gauss–Seidel stepping loop;
 //! - [`manoeuvre`]: the thesis's open-loop manoeuvres;
-//! - [`summary`]: `summary.json` and the printed table.
+//! - [`summary`]: `summary.json` and the printed table;
+//! - [`study`]: `hevsim study`, the thesis's result chapter as figures and a report;
+//! - [`plot`]: the study's small SVG line-plot writer.
 
 pub mod connections;
 pub mod cosim;
@@ -15,4 +17,6 @@ pub mod cycle;
 pub mod fmi2;
 pub mod manoeuvre;
 pub mod model_description;
+pub mod plot;
+pub mod study;
 pub mod summary;

@@ -87,6 +87,9 @@ enum Command {
     /// Plan the ICE on/off schedule of the predictive charging strategy over a cycle
     /// (dynamic programming on the quasistatic model): writes schedule.csv and summary.json.
     Pcs(PcsArgs),
+    /// Rerun the thesis's result chapter (manoeuvres, cycle comparison, component proposal)
+    /// and write figures (SVG), per-run data and report.md / report.html to a folder.
+    Study(StudyArgs),
     /// Comfort metrics (ISO 2631-1) of one column of a CSV time series, as JSON:
     /// hevsim comfort FILE.csv --column NAME --weighting Wk|Wd|Wf|Wc|We|Wj|Wm|Wb [--rate HZ]
     Comfort {
@@ -118,6 +121,51 @@ struct PcsArgs {
     /// Output folder; default out/pcs-<cycle>.
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Clone, Debug)]
+struct StudyArgs {
+    /// Output folder.
+    #[arg(long, default_value = "out/study")]
+    out: PathBuf,
+    /// Cut the cycles to their first 240 s (for tests; the manoeuvres stay complete).
+    #[arg(long)]
+    quick: bool,
+    /// Parallel runs; default the number of cores.
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// WLTC class 3b cycle file; default cycles/wltc_3b.csv.
+    #[arg(long)]
+    cycle: Option<PathBuf>,
+    /// Folder with hev_vehicle.fmu and hev_hcu.fmu; default target/fmu next to this program.
+    #[arg(long)]
+    fmu_dir: Option<PathBuf>,
+    /// Communication step [s].
+    #[arg(long, default_value_t = 1e-3)]
+    step: f64,
+}
+
+/// `hevsim study`: every run of the result chapter, figures and the report.
+fn study(args: &StudyArgs) -> Result<(), String> {
+    let options = hevsim::study::StudyOptions {
+        out: args.out.clone(),
+        fmu_dir: args.fmu_dir.clone().unwrap_or_else(default_fmu_dir),
+        wltc: args.cycle.clone().unwrap_or_else(|| project_root().join("cycles").join("wltc_3b.csv")),
+        quick: args.quick,
+        jobs: args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        step: args.step,
+    };
+    let report = hevsim::study::run_study(&options, &|line| eprintln!("  {line}"))?;
+    println!(
+        "  {:<24} {} runs, {} figures, {} table rows in {:.1} s",
+        "study",
+        report.runs,
+        report.figures.len(),
+        report.rows.len(),
+        report.wall_time_s
+    );
+    println!("  {:<24} {}", "written", report.report_md.display());
+    Ok(())
 }
 
 /// `hevsim pcs`: the DP schedule over a cycle, without any FMU.
@@ -293,6 +341,7 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => run(&args, false),
         Some(Command::Bench(args)) => run(&args, true),
         Some(Command::Pcs(args)) => pcs(&args),
+        Some(Command::Study(args)) => study(&args),
         Some(Command::Comfort { args }) => hev_comfort::cli(&args).map(|json| println!("{json}")),
         None => match Cli::try_parse_from(["hevsim", "run"]) {
             Ok(Cli { command: Some(Command::Run(args)) }) => run(&args, false),
