@@ -195,7 +195,8 @@ impl Figure {
             };
             let sy = |y: f64| bottom - (y - y_lo) / (y_hi - y_lo) * PANEL_HEIGHT;
             // Grid and ticks.
-            let mut y = y_lo;
+            // Ticks at the multiples of the step inside the range.
+            let mut y = (y_lo / y_step - 1e-9).ceil() * y_step;
             let mut guard = 0;
             while y <= y_hi + 1e-9 * y_step && guard < 100 {
                 let py = sy(y);
@@ -210,7 +211,7 @@ impl Figure {
                 y += y_step;
                 guard += 1;
             }
-            let mut x = x_lo;
+            let mut x = (x_lo / x_step - 1e-9).ceil() * x_step;
             guard = 0;
             while x <= x_hi + 1e-9 * x_step && guard < 100 {
                 let px = sx(x);

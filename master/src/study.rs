@@ -801,17 +801,14 @@ fn row(
 /// A number with about three significant digits.
 fn fmt(v: f64) -> String {
     let a = v.abs();
-    if v.fract() == 0.0 && a < 1e6 {
-        format!("{v:.0}")
-    } else if a >= 100.0 {
-        format!("{v:.0}")
+    let decimals = if (v.fract() == 0.0 && a < 1e6) || a >= 100.0 {
+        0
     } else if a >= 10.0 {
-        format!("{v:.1}")
-    } else if a >= 1.0 {
-        format!("{v:.2}")
+        1
     } else {
-        format!("{v:.3}")
-    }
+        3
+    };
+    format!("{v:.decimals$}")
 }
 
 fn manoeuvre_rows(get: &Getter) -> Result<Vec<ComparisonRow>, String> {
