@@ -128,7 +128,8 @@ struct StudyArgs {
     /// Output folder.
     #[arg(long, default_value = "out/study")]
     out: PathBuf,
-    /// Cut the cycles to their first 240 s (for tests; the manoeuvres stay complete).
+    /// Short cycles for tests: WLTC's last 330 s (Extra High phase) and twice that; the
+    /// manoeuvres stay complete.
     #[arg(long)]
     quick: bool,
     /// Parallel runs; default the number of cores.
