@@ -82,6 +82,9 @@ pub const PCS_NORMAL: Layout =
 pub const MANOEUVRE_LAYOUTS: [Layout; 4] = [INITIAL, ECO, NORMAL, SPORTY];
 /// The layouts of the cycle figures in the thesis's order (Fig. 4.20 … 4.24).
 pub const CYCLE_LAYOUTS: [Layout; 5] = [INITIAL, NORMAL, ECO, PCS_ECO, PCS_NORMAL];
+/// The manoeuvres rerun with the proposed battery (Table 4.1): full load as in the thesis's
+/// argument, and 80 % load, where the driveability controller does draw more than 80 kW.
+pub const PROPOSAL_MANOEUVRES: [(&str, &str); 2] = [("full-load", "full load"), ("load-80", "80 % load")];
 /// The manoeuvres in the thesis's order.
 pub const MANOEUVRES: [&str; 4] = ["full-load", "load-80", "load-50", "pedal-kick"];
 
@@ -588,14 +591,16 @@ pub fn run_study(options: &StudyOptions, progress: &(dyn Fn(&str) + Sync)) -> Re
         }
     }
     let file = proposal_abs.display().to_string();
-    for layout in [INITIAL, NORMAL] {
-        jobs.push(Job {
-            name: format!("full-load-90kW-{}", layout.key),
-            drive: Drive::Manoeuvre("full-load".to_owned()),
-            layout,
-            extra: vec![setting("plant.param_file", &file), setting("hcu.param_file", &file)],
-            output_interval: 0.01,
-        });
+    for (m, _) in PROPOSAL_MANOEUVRES {
+        for layout in [INITIAL, NORMAL] {
+            jobs.push(Job {
+                name: format!("{m}-90kW-{}", layout.key),
+                drive: Drive::Manoeuvre(m.to_owned()),
+                layout,
+                extra: vec![setting("plant.param_file", &file), setting("hcu.param_file", &file)],
+                output_interval: 0.01,
+            });
+        }
     }
     let results = run_all(&jobs, options, fuel, progress)?;
     for r in &results {
@@ -1110,24 +1115,26 @@ fn proposal(data: &hev_data::VehicleData, get: &Getter) -> Result<(Vec<Compariso
             "g/kWh",
         ),
     ];
-    let mut v_panel = Panel::new("velocity [m/s]");
-    let mut ice_panel = Panel::new("ICE speed [rpm]");
-    let mut bat_panel = Panel::new("battery power [kW]");
-    for l in [INITIAL, NORMAL] {
-        let now = get(&format!("full-load-{}", l.key))?;
-        let new = get(&format!("full-load-90kW-{}", l.key))?;
-        let pick = |f: &dyn Fn(&RunResult) -> f64| vec![("80 kW".to_owned(), f(now)), ("90 kW".to_owned(), f(new))];
-        rows.push(row(
+    let mut run_figs = Vec::new();
+    for (m, what) in PROPOSAL_MANOEUVRES {
+        let mut v_panel = Panel::new("velocity [m/s]");
+        let mut ice_panel = Panel::new("ICE speed [rpm]");
+        let mut bat_panel = Panel::new("battery power [kW]");
+        for l in [INITIAL, NORMAL] {
+            let now = get(&format!("{m}-{}", l.key))?;
+            let new = get(&format!("{m}-90kW-{}", l.key))?;
+            let pick = |f: &dyn Fn(&RunResult) -> f64| vec![("80 kW".to_owned(), f(now)), ("90 kW".to_owned(), f(new))];
+            rows.push(row(
+                "Table 4.1",
+                &format!("{what}, {}: 0–100 km/h time, 80 / 90 kW battery", l.label),
+                "§4.4: not given (the proposal is argued from the eCVT line)",
+                "–",
+                pick(&|r| r.trace.time_0_100().unwrap_or(f64::NAN)),
+                "s",
+            ));
+            rows.push(row(
             "Table 4.1",
-            &format!("full load, {}: 0–100 km/h time, 80 / 90 kW battery", l.label),
-            "§4.4: not given (the proposal is argued from the eCVT line)",
-            "–",
-            pick(&|r| r.trace.time_0_100().unwrap_or(f64::NAN)),
-            "s",
-        ));
-        rows.push(row(
-            "Table 4.1",
-            &format!("full load, {}: mean ICE speed while the ICE runs, 80 / 90 kW battery", l.label),
+            &format!("{what}, {}: mean ICE speed while the ICE runs, 80 / 90 kW battery", l.label),
             "§4.4: a more capable battery \"would lead to less frequent ICE starts … and help operating the ICE at lower rpm\"",
             "lower with 90 kW",
             pick(&|r| {
@@ -1141,37 +1148,46 @@ fn proposal(data: &hev_data::VehicleData, get: &Getter) -> Result<(Vec<Compariso
             }),
             "rpm",
         ));
-        rows.push(row(
-            "Table 4.1",
-            &format!("full load, {}: velocity at the ICE start, 80 / 90 kW battery", l.label),
-            "§4.4: \"less frequent ICE starts\" (later start)",
-            "later with 90 kW",
-            pick(&|r| r.trace.ice_start_speed().unwrap_or(f64::NAN)),
-            "m/s",
-        ));
-        rows.push(row(
-            "Table 4.1",
-            &format!("full load, {}: largest battery discharge power, 80 / 90 kW battery", l.label),
-            "Table 4.1: the limit (the run shows whether the controller and plant use it)",
-            "80 / 90",
-            pick(&|r| r.summary.p_bat_max_w / 1e3),
-            "kW",
-        ));
-        let colour = l.color;
-        for (r, tag, dashed) in [(now, "80 kW", false), (new, "90 kW", true)] {
-            let t = &r.trace;
-            let mk = |pts| {
-                let s = Series::line(format!("{} {tag}", l.key), colour, pts);
-                if dashed {
-                    s.dashed()
-                } else {
-                    s
-                }
-            };
-            v_panel.series.push(mk(t.series(&t.time, &t.v, 1.0)));
-            ice_panel.series.push(mk(t.series(&t.time, &t.w_ice, RPM)));
-            bat_panel.series.push(mk(t.series(&t.time, &t.p_bat, 1e-3)));
+            rows.push(row(
+                "Table 4.1",
+                &format!("{what}, {}: velocity at the ICE start, 80 / 90 kW battery", l.label),
+                "§4.4: \"less frequent ICE starts\" (later start)",
+                "later with 90 kW",
+                pick(&|r| r.trace.ice_start_speed().unwrap_or(f64::NAN)),
+                "m/s",
+            ));
+            rows.push(row(
+                "Table 4.1",
+                &format!("{what}, {}: largest battery discharge power, 80 / 90 kW battery", l.label),
+                "Table 4.1: the limit (the run shows whether the controller and plant use it)",
+                "80 / 90",
+                pick(&|r| r.summary.p_bat_max_w / 1e3),
+                "kW",
+            ));
+            let colour = l.color;
+            for (r, tag, dashed) in [(now, "80 kW", false), (new, "90 kW", true)] {
+                let t = &r.trace;
+                let mk = |pts| {
+                    let s = Series::line(format!("{} {tag}", l.key), colour, pts);
+                    if dashed {
+                        s.dashed()
+                    } else {
+                        s
+                    }
+                };
+                v_panel.series.push(mk(t.series(&t.time, &t.v, 1.0)));
+                ice_panel.series.push(mk(t.series(&t.time, &t.w_ice, RPM)));
+                bat_panel.series.push(mk(t.series(&t.time, &t.p_bat, 1e-3)));
+            }
         }
+        run_figs.push((
+            format!("table4_1_{m}.svg"),
+            Figure::new(format!("Table 4.1: {what} with 80 kW and 90 kW battery discharge limit"), "time [s]")
+                .with(v_panel)
+                .with(ice_panel)
+                .with(bat_panel),
+            format!("{what} manoeuvre with the default (80 kW) and the proposed (90 kW) battery discharge limit"),
+        ));
     }
     let ecvt: Vec<(f64, f64)> = line.power.iter().zip(&line.speed).map(|(p, w)| (p / 1e3, w * RPM)).collect();
     let fig_line =
@@ -1181,28 +1197,15 @@ fn proposal(data: &hev_data::VehicleData, get: &Getter) -> Result<(Vec<Compariso
                 .with(Series::line("80 kW battery", "#d62728", vec![(ice_now / 1e3, w_now * RPM)]).with_markers())
                 .with(Series::line("90 kW battery", "#2ca02c", vec![(ice_new / 1e3, w_new * RPM)]).with_markers()),
         );
-    let fig_run = Figure::new("Table 4.1: full load with 80 kW and 90 kW battery discharge limit", "time [s]")
-        .with(v_panel)
-        .with(ice_panel)
-        .with(bat_panel);
-    Ok((
-        rows,
-        vec![
-            (
-                "table4_1_ecvt_line.svg".to_owned(),
-                fig_line,
-                "eCVT target line from the data file's BSFC map, with the ICE power needed at full EM power for \
+    let mut figs = vec![(
+        "table4_1_ecvt_line.svg".to_owned(),
+        fig_line,
+        "eCVT target line from the data file's BSFC map, with the ICE power needed at full EM power for \
                  80 and 90 kW battery discharge limit (thesis (4.3), (4.4))"
-                    .to_owned(),
-            ),
-            (
-                "table4_1_full_load.svg".to_owned(),
-                fig_run,
-                "Full-load manoeuvre with the default (80 kW) and the proposed (90 kW) battery discharge limit"
-                    .to_owned(),
-            ),
-        ],
-    ))
+            .to_owned(),
+    )];
+    figs.extend(run_figs);
+    Ok((rows, figs))
 }
 
 // --- the report -----------------------------------------------------------------------
@@ -1370,27 +1373,27 @@ fn report_markdown(report: &StudyReport, results: &[RunResult], options: &StudyO
         "The thesis argues from the eCVT target line: at a full power request the EM's 124 kW come from the \
          battery up to its discharge limit, the rest from the ICE through the generator (efficiencies \
          neglected, as in (4.3) and (4.4)); the ICE speed is the eCVT line's speed for that power, here derived \
-         from the data file's BSFC map (`hev_data::Engine::ecvt_line`). The full-load manoeuvre is rerun with the \
-         modified data file (`plant.param_file` and `hcu.param_file`).\n\n",
+         from the data file's BSFC map (`hev_data::Engine::ecvt_line`). The full-load and the 80 % load manoeuvres \
+         are rerun with the modified data file (`plant.param_file` and `hcu.param_file`).\n\n",
     );
     let p_bat = |name: &str| results.iter().find(|r| r.name == name).map(|r| r.summary.p_bat_max_w);
     let mut unused = Vec::new();
-    for l in [INITIAL, NORMAL] {
-        if let (Some(a), Some(b)) =
-            (p_bat(&format!("full-load-{}", l.key)), p_bat(&format!("full-load-90kW-{}", l.key)))
-        {
-            if a.max(b) < 0.98 * 80e3 {
-                unused.push(format!("{} ({:.1} / {:.1} kW)", l.label, a / 1e3, b / 1e3));
+    for (m, what) in PROPOSAL_MANOEUVRES {
+        for l in [INITIAL, NORMAL] {
+            if let (Some(a), Some(b)) = (p_bat(&format!("{m}-{}", l.key)), p_bat(&format!("{m}-90kW-{}", l.key))) {
+                if a.max(b) < 0.98 * 80e3 {
+                    unused.push(format!("{what}, {} ({:.1} / {:.1} kW)", l.label, a / 1e3, b / 1e3));
+                }
             }
         }
     }
     if !unused.is_empty() {
         md.push_str(&format!(
-            "**Note:** in the full-load runs the battery never reaches the default 80 kW limit — largest discharge \
-             power with 80 / 90 kW limit: {} — so raising the limit cannot change these runs: the strategy runs \
-             the ICE at high power at full pedal and the battery supplies only the rest. The eCVT-line rows show \
+            "**Note:** in these runs the battery never reaches the default 80 kW limit — largest discharge \
+             power with the 80 / 90 kW limit: {} — so raising the limit cannot change them: the strategy starts \
+             the ICE and runs it at high power and the battery supplies only the rest. The eCVT-line rows show \
              the thesis's argument on our data.\n\n",
-            unused.join(", ")
+            unused.join("; ")
         ));
     }
     section(&mut md, &|f| f.id.starts_with("Table"));

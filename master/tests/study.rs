@@ -69,7 +69,8 @@ fn expected_figures() -> Vec<(String, String)> {
         }
     }
     v.push(("Table 4.1".to_owned(), "table4_1_ecvt_line.svg".to_owned()));
-    v.push(("Table 4.1".to_owned(), "table4_1_full_load.svg".to_owned()));
+    v.push(("Table 4.1".to_owned(), "table4_1_full-load.svg".to_owned()));
+    v.push(("Table 4.1".to_owned(), "table4_1_load-80.svg".to_owned()));
     v
 }
 
@@ -173,8 +174,8 @@ fn the_report_shows_every_figure_and_has_a_table_row_for_each() {
 fn every_run_is_written_and_the_component_proposal_uses_the_modified_data() {
     let out = study();
     let runs: Vec<_> = std::fs::read_dir(out.join("runs")).unwrap().map(|e| e.unwrap().path()).collect();
-    // 2 cycles x 5 layouts, 4 manoeuvres x 4 layouts, 2 full-load runs at 90 kW.
-    assert_eq!(runs.len(), 28);
+    // 2 cycles x 5 layouts, 4 manoeuvres x 4 layouts, full load and 80 % load x 2 layouts at 90 kW.
+    assert_eq!(runs.len(), 30);
     for r in &runs {
         let json: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(r.join("summary.json")).unwrap()).unwrap();
