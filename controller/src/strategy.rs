@@ -469,6 +469,15 @@ impl Strategy {
                         let p_wheel = em_request * w_em;
                         let p_charge = self.charge_power(soc).max(0.0);
                         let t = ((p_wheel + p_charge) / w).clamp(0.0, self.ecvt.engine.full_load_torque(w_ice));
+                        // Strategy 1: the ICE torque stays on the eCVT line at the clutch speed
+                        // (thesis §3.3.2), the EM generates the surplus into the battery as far
+                        // as its charge window takes it (docs/driveability.md).
+                        let t = if driveability {
+                            let surplus = (self.auxiliary_power - window.charge).max(0.0);
+                            self.ecvt.line_torque_at_speed(w).min((p_wheel.max(0.0) + surplus) / w).max(0.0)
+                        } else {
+                            t
+                        };
                         out.ice_pedal = pedal_for_torque(&self.ecvt.engine, w_ice, t);
                         self.ecvt.track_torque(&mut st.ecvt, out.ice_pedal, w_ice, true, h);
                         self.ecvt.reset(&mut st.ecvt, w_ice);

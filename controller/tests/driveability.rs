@@ -57,6 +57,8 @@ struct Run {
     speed_error_max_kmh: f64,
     ice_starts: u32,
     series_s: f64,
+    /// Time the ICE burns fuel [s].
+    ice_on_s: f64,
 }
 
 fn simulate(c: &Cycle, layout: Layout, soc0: f64) -> Run {
@@ -108,6 +110,9 @@ fn simulate(c: &Cycle, layout: Layout, soc0: f64) -> Run {
             r.ice_starts += 1;
         }
         prev_state = out.ice_state;
+        if ps.last.fuel_rate > 0.0 {
+            r.ice_on_s += H;
+        }
         r.p_bat_max = r.p_bat_max.max(ps.last.p_bat);
         r.p_bat_min = r.p_bat_min.min(ps.last.p_bat);
         r.i_bat_max = r.i_bat_max.max(ps.last.i_bat);
@@ -167,11 +172,11 @@ fn simulate(c: &Cycle, layout: Layout, soc0: f64) -> Run {
 
 fn print(runs: &[Run]) {
     println!(
-        "| run | fuel l/100km | SOC-corrected l/100km | SOC start→end | engine-speed RMS rpm (s in series) | corr(ω_ICE, v) | mean style | P_bat max/min kW | I_bat max/min A | speed error max km/h | ICE starts |"
+        "| run | fuel l/100km | SOC-corrected l/100km | SOC start→end | engine-speed RMS rpm (s in series) | corr(ω_ICE, v) | mean style | P_bat max/min kW | I_bat max/min A | speed error max km/h | ICE starts | ICE on s |"
     );
     for r in runs {
         println!(
-            "| {} | {:.2} | {:.2} | {:.3}→{:.3} | {:.0} ({:.0}; {} samples) | {:.2} | {:.2} | {:.1} / {:.1} | {:.0} / {:.0} | {:.2} | {} |",
+            "| {} | {:.2} | {:.3} | {:.3}→{:.3} | {:.0} ({:.0}; {} samples) | {:.2} | {:.2} | {:.1} / {:.1} | {:.0} / {:.0} | {:.2} | {} | {:.0} |",
             r.name,
             r.fuel_l_100km,
             r.fuel_corrected_l_100km,
@@ -187,7 +192,8 @@ fn print(runs: &[Run]) {
             r.i_bat_max,
             r.i_bat_min,
             r.speed_error_max_kmh,
-            r.ice_starts
+            r.ice_starts,
+            r.ice_on_s
         );
     }
 }
@@ -220,7 +226,12 @@ fn fuel_engine_speed_and_correlation_on_wltc_and_udds() {
     let udds = cycle("udds.csv");
     let mut jobs = Vec::new();
     for (cn, c) in [("WLTC", &wltc), ("UDDS", &udds)] {
-        for (ln, l) in [("strategy 0", Layout::Initial), ("eco", Layout::Fixed(0.0)), ("normal", Layout::Fixed(0.5))] {
+        for (ln, l) in [
+            ("strategy 0", Layout::Initial),
+            ("eco", Layout::Fixed(0.0)),
+            ("normal", Layout::Fixed(0.5)),
+            ("sporty", Layout::Fixed(1.0)),
+        ] {
             jobs.push((format!("{cn} {ln}"), c.clone(), l));
         }
     }
@@ -230,28 +241,25 @@ fn fuel_engine_speed_and_correlation_on_wltc_and_udds() {
         check_limits(r);
         assert!(r.speed_error_max_kmh < 10.0, "{}: {}", r.name, r.speed_error_max_kmh);
     }
-    for group in runs.chunks(3) {
-        let (s0, eco, normal) = (&group[0], &group[1], &group[2]);
+    for group in runs.chunks(4) {
+        let (s0, eco, normal, sporty) = (&group[0], &group[1], &group[2], &group[3]);
         for r in [eco, normal] {
             assert!(r.rms_rpm <= 150.0 && r.rms_samples > 10_000, "{}: RMS {} rpm", r.name, r.rms_rpm);
             assert!(r.correlation > s0.correlation + 0.2, "{}: {} vs {}", r.name, r.correlation, s0.correlation);
         }
         assert!(eco.correlation > 0.8 && normal.correlation > 0.8, "{} {}", eco.correlation, normal.correlation);
-        // SOC-corrected fuel: strategy 1 within 3 % of the initial layout (measured: WLTC
-        // eco 4.77, normal 4.77, strategy 0 4.70 l/100 km; UDDS 3.80, 3.81, 3.88).
-        for r in [eco, normal] {
-            assert!(
-                r.fuel_corrected_l_100km < 1.03 * s0.fuel_corrected_l_100km,
-                "{}: {} vs {}",
-                r.name,
-                r.fuel_corrected_l_100km,
-                s0.fuel_corrected_l_100km
-            );
-        }
+        // SOC-corrected fuel in the thesis's order eco < normal < initial layout (§4.3:
+        // 4.0 < 4.4 < 5.8 l, not SOC-corrected). Measured (SOC_0 0.6): WLTC 4.542 < 4.573 < 4.699,
+        // UDDS 3.795 < 3.815 < 3.878 l/100 km; the simulation is deterministic, so the strict
+        // order is asserted, but eco vs normal differ by 0.7 % (WLTC) and 0.5 % (UDDS) only,
+        // less than the uncertainty of the SOC correction (docs/driveability.md). Normal at
+        // least 1 % below the initial layout (measured 2.7 % WLTC, 1.6 % UDDS).
+        let f = |r: &Run| r.fuel_corrected_l_100km;
+        assert!(f(eco) < f(normal), "{}: {} vs {}", eco.name, f(eco), f(normal));
+        assert!(f(normal) < 0.99 * f(s0), "{}: {} vs {}", normal.name, f(normal), f(s0));
+        // Sporty pays for its response: above normal on both cycles (WLTC 4.93, UDDS 3.89).
+        assert!(f(sporty) > f(normal), "{}: {} vs {}", sporty.name, f(sporty), f(normal));
     }
-    // UDDS: both styles below the initial layout.
-    assert!(runs[4].fuel_corrected_l_100km < runs[3].fuel_corrected_l_100km);
-    assert!(runs[5].fuel_corrected_l_100km < runs[3].fuel_corrected_l_100km);
 }
 
 #[test]
