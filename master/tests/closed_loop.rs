@@ -129,3 +129,45 @@ fn halving_the_internal_step_changes_the_wltc_fuel_by_less_than_half_a_percent()
     assert!(fuel < 0.005, "{fuel}");
     assert!(soc < 1e-3, "{soc}");
 }
+
+/// SOC-corrected fuel [l/100 km] of a run (the summary's rule, `hevsim::summary`).
+fn corrected(cycle: &str, t: &Totals) -> f64 {
+    let data = hev_data::VehicleData::default_data().unwrap();
+    let fuel = hevsim::summary::FuelData {
+        battery_energy: data.battery_energy_nominal(),
+        lower_heating_value: data.fuel.lower_heating_value.value,
+        density: data.fuel.density.value,
+    };
+    hevsim::summary::Summary::new(cycle, 0, "", 1e-3, t, fuel, 0.0).fuel_l_per_100km_soc_corrected
+}
+
+#[test]
+fn strategy_1_fuel_order_through_the_fmus() {
+    // Issue #6: SOC-corrected fuel eco < normal < initial layout on WLTC and UDDS (thesis
+    // §4.3's order), here through the FMUs from SOC 0.6 as the Rust bench
+    // (controller/tests/driveability.rs; measured there WLTC 4.54 < 4.57 < 4.70, UDDS
+    // 3.80 < 3.82 < 3.88 l/100 km). The FMU runs the same code, so the same strict order;
+    // normal at least 1 % below the initial layout.
+    let style = |s: &str| {
+        vec![
+            Setting { name: "hcu.strategy".into(), value: "1".into() },
+            Setting { name: "hcu.style_mode".into(), value: "1".into() },
+            Setting { name: "hcu.style_fixed".into(), value: s.into() },
+        ]
+    };
+    for cycle in ["wltc_3b", "udds"] {
+        let runs: Vec<(&str, Totals)> = std::thread::scope(|sc| {
+            let hs: Vec<_> = [("initial", vec![]), ("eco", style("0")), ("normal", style("0.5"))]
+                .into_iter()
+                .map(|(n, extra)| sc.spawn(move || (n, run_with(cycle, 0.6, &extra))))
+                .collect();
+            hs.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        let f: Vec<f64> = runs.iter().map(|(_, t)| corrected(cycle, t)).collect();
+        for (n, t) in &runs {
+            check(cycle, t);
+            println!("{cycle} {n}: SOC-corrected {:.3} l/100 km", corrected(cycle, t));
+        }
+        assert!(f[1] < f[2] && f[2] < 0.99 * f[0], "{cycle}: eco {} normal {} initial {}", f[1], f[2], f[0]);
+    }
+}
