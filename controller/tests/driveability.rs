@@ -340,6 +340,16 @@ fn manoeuvre(layout: Layout, pedal: impl Fn(f64) -> f64, duration: f64) -> (Vec<
     (trace, start, p_em_max)
 }
 
+/// The short pedal kick of data/manoeuvres.toml (thesis Fig. 4.17): 0.55 from 2 s, 0.44 from
+/// 5 s, released at 6 s; linear between the points.
+fn pedal_kick(t: f64) -> f64 {
+    const P: [(f64, f64); 8] =
+        [(0.0, 0.0), (1.5, 0.0), (2.0, 0.55), (4.5, 0.55), (5.0, 0.44), (5.8, 0.44), (6.0, 0.0), (15.0, 0.0)];
+    let i = P.partition_point(|q| q.0 <= t).clamp(1, P.len() - 1);
+    let (a, b) = (P[i - 1], P[i]);
+    (a.1 + (t - a.0) / (b.0 - a.0) * (b.1 - a.1)).clamp(0.0, 1.0)
+}
+
 #[test]
 fn manoeuvres_full_load_identical_ice_start_and_pedal_kick_per_style() {
     let layouts = [
@@ -355,7 +365,7 @@ fn manoeuvres_full_load_identical_ice_start_and_pedal_kick_per_style() {
                 s.spawn(move || {
                     let full = manoeuvre(l, |_| 1.0, 15.0);
                     let half = manoeuvre(l, |_| 0.5, 20.0);
-                    let kick = manoeuvre(l, |t| if (2.0..3.0).contains(&t) { 0.6 } else { 0.15 }, 8.0);
+                    let kick = manoeuvre(l, pedal_kick, 15.0);
                     (name, full, half, kick)
                 })
             })
@@ -383,5 +393,6 @@ fn manoeuvres_full_load_identical_ice_start_and_pedal_kick_per_style() {
     let (s0, eco, sporty) = (&results[0], &results[1], &results[3]);
     assert!(eco.2 .1.unwrap() > sporty.2 .1.unwrap() + 2.0);
     assert!(eco.3 .1.is_none() && sporty.3 .1.is_some());
-    assert!(sporty.3 .2 > 1.2 * s0.3 .2, "{} vs {}", sporty.3 .2, s0.3 .2);
+    // Measured 43.5 vs 29.9 kW (1.45x); at least 1.3x.
+    assert!(sporty.3 .2 > 1.3 * s0.3 .2, "{} vs {}", sporty.3 .2, s0.3 .2);
 }
