@@ -52,6 +52,10 @@ struct Audit {
     /// Fuel [g] and work [kWh] while the ICE torque is below 80 % of the eCVT line's at its speed.
     fuel_off_line: f64,
     work_off_line: f64,
+    /// Fuel [g], ICE work [kWh] and time [s] with the clutch locked (parallel mode).
+    fuel_parallel: f64,
+    work_parallel: f64,
+    parallel_s: f64,
 }
 
 fn simulate(name: &str, c: &Cycle, strategy: &Strategy, soc0: f64) -> Audit {
@@ -112,6 +116,11 @@ fn simulate(name: &str, c: &Cycle, strategy: &Strategy, soc0: f64) -> Audit {
             if r.t_ice < 0.8 * strategy.ecvt.line_torque_at_speed(ps.omega_ice) {
                 a.fuel_off_line += m;
                 a.work_off_line += p.max(0.0) * H / 3.6e6;
+            }
+            if hs.clutch == hev_controller::strategy::ClutchPhase::Locked {
+                a.fuel_parallel += m;
+                a.work_parallel += p.max(0.0) * H / 3.6e6;
+                a.parallel_s += H;
             }
             if ps.last.pedal_acc <= 0.002 {
                 a.fuel_idle += m;
@@ -191,7 +200,7 @@ fn where_the_fuel_goes_on_wltc_and_udds() {
         let b: Vec<String> = (0..5)
             .map(|i| format!("{:.0} g/{:.0}", a.fuel_by_speed[i], a.fuel_by_speed[i] / a.work_by_speed[i].max(1e-9)))
             .collect();
-        println!("| {} | by v <5/5-10/10-20/20-30/>30 m/s (g / g/kWh): {} | idle/braking fuel {:.0} g | below 0.8 x line torque: {:.0} g, {:.0} g/kWh |", a.name, b.join(" | "), a.fuel_idle, a.fuel_off_line, a.fuel_off_line / a.work_off_line.max(1e-9));
+        println!("| {} | by v <5/5-10/10-20/20-30/>30 m/s (g / g/kWh): {} | idle/braking fuel {:.0} g | below 0.8 x line torque: {:.0} g, {:.0} g/kWh | parallel: {:.0} s, {:.0} g, {:.0} g/kWh |", a.name, b.join(" | "), a.fuel_idle, a.fuel_off_line, a.fuel_off_line / a.work_off_line.max(1e-9), a.parallel_s, a.fuel_parallel, a.fuel_parallel / a.work_parallel.max(1e-9));
     }
 }
 

@@ -92,16 +92,6 @@ fn full_load_is_the_same_for_every_style() {
     }
 }
 
-#[test]
-fn at_half_load_the_ice_starts_at_a_higher_speed_for_eco_than_for_sporty() {
-    let start_speed = |style: f64| {
-        run("load-50", 1, Some(style)).iter().find(|s| s.ice_on).map(|s| s.v).expect("the ICE starts within 30 s")
-    };
-    let (eco, sporty) = (start_speed(0.0), start_speed(1.0));
-    println!("50 % load: ICE starts at {eco:.2} m/s (eco) and {sporty:.2} m/s (sporty); thesis 13 vs 7 m/s");
-    assert!(eco > sporty + 1.0, "eco {eco} vs sporty {sporty}");
-}
-
 /// Layouts compared in the thesis's manoeuvres: the initial layout and strategy 1 with the
 /// eco, normal and sporty styles fixed.
 const LAYOUTS: [(&str, i32, Option<f64>); 4] =
@@ -184,4 +174,20 @@ fn at_80_percent_load_no_acceleration_drop_and_more_em_power_for_sporty() {
     let (initial, sporty) = (&rows[0], &rows[3]);
     // Measured 124 kW (the EM's rating) vs 99 kW: sporty at least 15 % above.
     assert!(sporty.3 > 1.15 * initial.3, "sporty {} vs initial {}", sporty.3, initial.3);
+}
+
+#[test]
+fn at_half_load_the_ice_starts_at_a_higher_speed_for_eco_than_for_sporty() {
+    let starts: Vec<f64> = LAYOUTS
+        .iter()
+        .map(|&(name, strategy, style)| {
+            let v = run("load-50", strategy, style).iter().find(|s| s.ice_on).map(|s| s.v);
+            let v = v.expect("the ICE starts within 30 s");
+            println!("50 % load, {name}: ICE starts at {v:.2} m/s");
+            v
+        })
+        .collect();
+    let (eco, sporty) = (starts[1], starts[3]);
+    println!("thesis: 13 m/s (eco) vs 7 m/s (sporty)");
+    assert!(eco > sporty + 1.0, "eco {eco} vs sporty {sporty}");
 }
