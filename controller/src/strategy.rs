@@ -721,4 +721,38 @@ mod tests {
             assert!(x.is_finite());
         }
     }
+
+    #[test]
+    fn parallel_ice_torque_follows_the_demand_in_strategy_0_and_the_ecvt_line_in_strategy_1() {
+        let v = 30.0;
+        let locked = |s: &Strategy, soc: f64| {
+            let mut st = s.initial_state(soc);
+            st.map.mode = MapMode::Parallel;
+            st.ice.state = IceState::On;
+            st.ice.time_in_state = 10.0;
+            st.clutch = ClutchPhase::Locked;
+            let mut input = cruise(0.12, 0.0, v, soc);
+            input.w_ice = s.clutch_per_em * input.w_em;
+            let o = s.step(&mut st, &input, 1e-3);
+            assert_eq!((st.clutch, o.clutch_cmd, o.ice_state), (ClutchPhase::Locked, 1.0, IceState::On));
+            (o, input)
+        };
+        let s0 = strategy();
+        let s1 = strategy().with_driveability(true).with_style(Some(0.5));
+        // Strategy 0: the wheel demand (no charging term above the SOC target).
+        let (o, input) = locked(&s0, 0.6);
+        assert!((o.p_ice_dem - o.em_torque_request * input.w_em).abs() < 1e-6, "{}", o.p_ice_dem);
+        // Strategy 1: the line's torque at the clutch speed (~30 kW at 2700 rpm), above the
+        // 15 kW demand; the surplus fits the 49 kW the battery takes.
+        let (o1, input) = locked(&s1, 0.6);
+        let w = input.w_ice;
+        assert!((o1.p_ice_dem - s1.ecvt.line_torque_at_speed(w) * w).abs() < 1e-6, "{}", o1.p_ice_dem);
+        assert!(o1.p_ice_dem > 1.5 * o.p_ice_dem);
+        // Near SOC_max the charge window tapers (≈ 5 kW at SOC 0.948): the demand plus what
+        // the battery takes, at most.
+        let (o, input) = locked(&s1, 0.948);
+        let cap = o.em_torque_request * input.w_em + s1.auxiliary_power - o.window.charge;
+        assert!(o.window.charge > -10e3 && o.p_ice_dem <= cap + 1e-6, "{} {cap}", o.p_ice_dem);
+        assert!(o.p_ice_dem < o1.p_ice_dem);
+    }
 }
