@@ -57,6 +57,8 @@ struct Run {
     speed_error_max_kmh: f64,
     ice_starts: u32,
     series_s: f64,
+    /// Time the ICE burns fuel [s].
+    ice_on_s: f64,
 }
 
 fn simulate(c: &Cycle, layout: Layout, soc0: f64) -> Run {
@@ -108,6 +110,9 @@ fn simulate(c: &Cycle, layout: Layout, soc0: f64) -> Run {
             r.ice_starts += 1;
         }
         prev_state = out.ice_state;
+        if ps.last.fuel_rate > 0.0 {
+            r.ice_on_s += H;
+        }
         r.p_bat_max = r.p_bat_max.max(ps.last.p_bat);
         r.p_bat_min = r.p_bat_min.min(ps.last.p_bat);
         r.i_bat_max = r.i_bat_max.max(ps.last.i_bat);
@@ -167,11 +172,11 @@ fn simulate(c: &Cycle, layout: Layout, soc0: f64) -> Run {
 
 fn print(runs: &[Run]) {
     println!(
-        "| run | fuel l/100km | SOC-corrected l/100km | SOC start→end | engine-speed RMS rpm (s in series) | corr(ω_ICE, v) | mean style | P_bat max/min kW | I_bat max/min A | speed error max km/h | ICE starts |"
+        "| run | fuel l/100km | SOC-corrected l/100km | SOC start→end | engine-speed RMS rpm (s in series) | corr(ω_ICE, v) | mean style | P_bat max/min kW | I_bat max/min A | speed error max km/h | ICE starts | ICE on s |"
     );
     for r in runs {
         println!(
-            "| {} | {:.2} | {:.2} | {:.3}→{:.3} | {:.0} ({:.0}; {} samples) | {:.2} | {:.2} | {:.1} / {:.1} | {:.0} / {:.0} | {:.2} | {} |",
+            "| {} | {:.2} | {:.3} | {:.3}→{:.3} | {:.0} ({:.0}; {} samples) | {:.2} | {:.2} | {:.1} / {:.1} | {:.0} / {:.0} | {:.2} | {} | {:.0} |",
             r.name,
             r.fuel_l_100km,
             r.fuel_corrected_l_100km,
@@ -187,7 +192,8 @@ fn print(runs: &[Run]) {
             r.i_bat_max,
             r.i_bat_min,
             r.speed_error_max_kmh,
-            r.ice_starts
+            r.ice_starts,
+            r.ice_on_s
         );
     }
 }
@@ -220,7 +226,12 @@ fn fuel_engine_speed_and_correlation_on_wltc_and_udds() {
     let udds = cycle("udds.csv");
     let mut jobs = Vec::new();
     for (cn, c) in [("WLTC", &wltc), ("UDDS", &udds)] {
-        for (ln, l) in [("strategy 0", Layout::Initial), ("eco", Layout::Fixed(0.0)), ("normal", Layout::Fixed(0.5))] {
+        for (ln, l) in [
+            ("strategy 0", Layout::Initial),
+            ("eco", Layout::Fixed(0.0)),
+            ("normal", Layout::Fixed(0.5)),
+            ("sporty", Layout::Fixed(1.0)),
+        ] {
             jobs.push((format!("{cn} {ln}"), c.clone(), l));
         }
     }
@@ -230,28 +241,25 @@ fn fuel_engine_speed_and_correlation_on_wltc_and_udds() {
         check_limits(r);
         assert!(r.speed_error_max_kmh < 10.0, "{}: {}", r.name, r.speed_error_max_kmh);
     }
-    for group in runs.chunks(3) {
-        let (s0, eco, normal) = (&group[0], &group[1], &group[2]);
+    for group in runs.chunks(4) {
+        let (s0, eco, normal, sporty) = (&group[0], &group[1], &group[2], &group[3]);
         for r in [eco, normal] {
             assert!(r.rms_rpm <= 150.0 && r.rms_samples > 10_000, "{}: RMS {} rpm", r.name, r.rms_rpm);
             assert!(r.correlation > s0.correlation + 0.2, "{}: {} vs {}", r.name, r.correlation, s0.correlation);
         }
         assert!(eco.correlation > 0.8 && normal.correlation > 0.8, "{} {}", eco.correlation, normal.correlation);
-        // SOC-corrected fuel: strategy 1 within 3 % of the initial layout (measured: WLTC
-        // eco 4.77, normal 4.77, strategy 0 4.70 l/100 km; UDDS 3.80, 3.81, 3.88).
-        for r in [eco, normal] {
-            assert!(
-                r.fuel_corrected_l_100km < 1.03 * s0.fuel_corrected_l_100km,
-                "{}: {} vs {}",
-                r.name,
-                r.fuel_corrected_l_100km,
-                s0.fuel_corrected_l_100km
-            );
-        }
+        // SOC-corrected fuel in the thesis's order eco < normal < initial layout (§4.3:
+        // 4.0 < 4.4 < 5.8 l, not SOC-corrected). Measured (SOC_0 0.6): WLTC 4.542 < 4.573 < 4.699,
+        // UDDS 3.795 < 3.815 < 3.878 l/100 km; the simulation is deterministic, so the strict
+        // order is asserted, but eco vs normal differ by 0.7 % (WLTC) and 0.5 % (UDDS) only,
+        // less than the uncertainty of the SOC correction (docs/driveability.md). Normal at
+        // least 1 % below the initial layout (measured 2.7 % WLTC, 1.6 % UDDS).
+        let f = |r: &Run| r.fuel_corrected_l_100km;
+        assert!(f(eco) < f(normal), "{}: {} vs {}", eco.name, f(eco), f(normal));
+        assert!(f(normal) < 0.99 * f(s0), "{}: {} vs {}", normal.name, f(normal), f(s0));
+        // Sporty pays for its response: above normal on both cycles (WLTC 4.93, UDDS 3.89).
+        assert!(f(sporty) > f(normal), "{}: {} vs {}", sporty.name, f(sporty), f(normal));
     }
-    // UDDS: both styles below the initial layout.
-    assert!(runs[4].fuel_corrected_l_100km < runs[3].fuel_corrected_l_100km);
-    assert!(runs[5].fuel_corrected_l_100km < runs[3].fuel_corrected_l_100km);
 }
 
 #[test]
@@ -332,6 +340,16 @@ fn manoeuvre(layout: Layout, pedal: impl Fn(f64) -> f64, duration: f64) -> (Vec<
     (trace, start, p_em_max)
 }
 
+/// The short pedal kick of data/manoeuvres.toml (thesis Fig. 4.17): 0.55 from 2 s, 0.44 from
+/// 5 s, released at 6 s; linear between the points.
+fn pedal_kick(t: f64) -> f64 {
+    const P: [(f64, f64); 8] =
+        [(0.0, 0.0), (1.5, 0.0), (2.0, 0.55), (4.5, 0.55), (5.0, 0.44), (5.8, 0.44), (6.0, 0.0), (15.0, 0.0)];
+    let i = P.partition_point(|q| q.0 <= t).clamp(1, P.len() - 1);
+    let (a, b) = (P[i - 1], P[i]);
+    (a.1 + (t - a.0) / (b.0 - a.0) * (b.1 - a.1)).clamp(0.0, 1.0)
+}
+
 #[test]
 fn manoeuvres_full_load_identical_ice_start_and_pedal_kick_per_style() {
     let layouts = [
@@ -347,7 +365,7 @@ fn manoeuvres_full_load_identical_ice_start_and_pedal_kick_per_style() {
                 s.spawn(move || {
                     let full = manoeuvre(l, |_| 1.0, 15.0);
                     let half = manoeuvre(l, |_| 0.5, 20.0);
-                    let kick = manoeuvre(l, |t| if (2.0..3.0).contains(&t) { 0.6 } else { 0.15 }, 8.0);
+                    let kick = manoeuvre(l, pedal_kick, 15.0);
                     (name, full, half, kick)
                 })
             })
@@ -375,5 +393,6 @@ fn manoeuvres_full_load_identical_ice_start_and_pedal_kick_per_style() {
     let (s0, eco, sporty) = (&results[0], &results[1], &results[3]);
     assert!(eco.2 .1.unwrap() > sporty.2 .1.unwrap() + 2.0);
     assert!(eco.3 .1.is_none() && sporty.3 .1.is_some());
-    assert!(sporty.3 .2 > 1.2 * s0.3 .2, "{} vs {}", sporty.3 .2, s0.3 .2);
+    // Measured 43.5 vs 29.9 kW (1.45x); at least 1.3x.
+    assert!(sporty.3 .2 > 1.3 * s0.3 .2, "{} vs {}", sporty.3 .2, s0.3 .2);
 }
