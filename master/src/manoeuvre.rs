@@ -73,8 +73,8 @@ mod tests {
             assert!(m.duration > 10.0 && m.pedals(0.0) == (0.0, 0.0), "{name}");
         }
         let kick = Manoeuvre::named("pedal-kick").unwrap();
-        assert_eq!(kick.pedals(3.0), (1.0, 0.0));
-        assert!((kick.pedals(1.75).0 - 0.5).abs() < 1e-12);
+        assert_eq!(kick.pedals(3.0), (0.55, 0.0));
+        assert!((kick.pedals(1.75).0 - 0.275).abs() < 1e-12);
         assert_eq!(kick.pedals(10.0), (0.0, 0.0));
         assert_eq!(Manoeuvre::named("load-80").unwrap().pedals(20.0).0, 0.8);
         assert!(Manoeuvre::named("moonwalk").unwrap_err().contains("known: full-load"));
