@@ -115,13 +115,15 @@ fn unreachable_targets_are_clear_errors() {
     let e = hev_pcs::plan_cycle(&d, &c, &PlanOptions::new(0.9), None).unwrap_err();
     assert!(matches!(e, PcsError::Infeasible(_)), "{e}");
     assert!(e.to_string().contains("even with the ICE never on the SOC ends at 0.39"), "{e}");
-    // ... unless a higher final SOC is accepted: then the plan is all-electric.
+    // ... unless a higher final SOC is accepted: then the plan is electric wherever TC1 does
+    // not start the ICE anyway (EM power above P_dchg - 30 kW, in the Extra High phase).
     let (m, prof) = profile(&d, &c);
     let mut o = DpOptions::from_data(&d, 0.9);
     o.accept_higher_final_soc = true;
     let p = solve(&m, &prof, &o).unwrap();
-    assert_eq!(p.fuel, 0.0);
-    assert!(p.schedule.iter().all(|&on| !on));
+    let required: Vec<bool> = prof.steps.iter().map(|s| s.ice_required).collect();
+    assert!(required.iter().any(|&r| r) && required.iter().filter(|&&r| r).count() < 30);
+    assert_eq!(p.schedule, required);
     // Charging from 0.3 to 0.95 in 300 s is impossible.
     let short = prof.truncated(300);
     let mut o = DpOptions::from_data(&d, 0.3);
