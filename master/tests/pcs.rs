@@ -140,7 +140,7 @@ fn with_the_pcs_eco_uses_less_fuel_than_normal() {
 }
 
 #[test]
-#[ignore = "issue #7 open: with the same schedule the quasistatic model books +20 % fuel and ends 0.11 SOC higher \
+#[ignore = "issue #7 open: with the same schedule the quasistatic model books +38 % fuel and ends 0.16 SOC higher \
 than the co-simulation (no start/speed-ramp transients, no parallel mode in the model; docs/pcs.md)"]
 fn the_quasistatic_model_matches_the_co_simulation_with_the_same_schedule() {
     // The dynamic run's ICE state per second replayed through the quasistatic model.
