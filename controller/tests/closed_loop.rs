@@ -7,7 +7,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
-use common::plant_inputs;
+use common::{controller_inputs, plant_inputs};
 
 use hev_controller::{IceState, Inputs, Mode, Outputs, Strategy};
 use hev_data::VehicleData;
@@ -74,20 +74,7 @@ struct Figures {
 }
 
 fn inputs_of(p: &Plant, s: &PlantState) -> Inputs {
-    Inputs {
-        pedal_acc: s.last.pedal_acc,
-        pedal_brake: s.last.pedal_brake,
-        v_veh: s.v,
-        a_veh: s.last.a_veh,
-        w_ice: s.omega_ice,
-        w_em: p.em_to_wheel * s.omega_front,
-        soc: s.battery.soc,
-        u_bat: s.last.u_bat,
-        i_bat: s.last.i_bat,
-        p_bat: s.last.p_bat,
-        temp_bat: s.battery.temp,
-        v_limit: 0.0,
-    }
+    controller_inputs(p, s, 0.0)
 }
 
 fn simulate(profile: &Profile, soc0: f64) -> Figures {

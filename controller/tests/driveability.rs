@@ -6,22 +6,13 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use std::path::PathBuf;
-
 mod common;
-use common::plant_inputs;
+use common::{controller_inputs, cycle, plant_inputs, H, RPM};
 
 use hev_controller::{IceState, Inputs, Mode, Outputs, Strategy};
 use hev_cycle::Cycle;
 use hev_data::VehicleData;
 use hev_plant::{DriverMode, Plant, PlantInputs, PlantState};
-
-const H: f64 = 1e-3;
-const RPM: f64 = std::f64::consts::PI / 30.0;
-
-fn cycle(file: &str) -> Cycle {
-    Cycle::from_csv_file(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../cycles").join(file)).unwrap()
-}
 
 /// Which controller: strategy 0, or strategy 1 with a fixed style or the classifier.
 #[derive(Clone, Copy, Debug)]
@@ -85,20 +76,7 @@ fn simulate(c: &Cycle, layout: Layout, soc0: f64) -> Run {
     for k in 0..n {
         let t = k as f64 * H;
         let s = c.sample(t);
-        let hin = Inputs {
-            pedal_acc: ps.last.pedal_acc,
-            pedal_brake: ps.last.pedal_brake,
-            v_veh: ps.v,
-            a_veh: ps.last.a_veh,
-            w_ice: ps.omega_ice,
-            w_em: plant.em_to_wheel * ps.omega_front,
-            soc: ps.battery.soc,
-            u_bat: ps.last.u_bat,
-            i_bat: ps.last.i_bat,
-            p_bat: ps.last.p_bat,
-            temp_bat: ps.battery.temp,
-            v_limit: s.speed_limit,
-        };
+        let hin = controller_inputs(&plant, &ps, s.speed_limit);
         let pin = plant_inputs(&out, s.speed, s.grade);
         plant.communication_step(&mut ps, &pin, H);
         out = strategy.step(&mut hs, &hin, H);
@@ -311,20 +289,7 @@ fn manoeuvre(layout: Layout, pedal: impl Fn(f64) -> f64, duration: f64) -> (Vec<
     for k in 0..n {
         let t = k as f64 * H;
         let p = pedal(t);
-        let hin = Inputs {
-            pedal_acc: p,
-            pedal_brake: 0.0,
-            v_veh: ps.v,
-            a_veh: ps.last.a_veh,
-            w_ice: ps.omega_ice,
-            w_em: plant.em_to_wheel * ps.omega_front,
-            soc: ps.battery.soc,
-            u_bat: ps.last.u_bat,
-            i_bat: ps.last.i_bat,
-            p_bat: ps.last.p_bat,
-            temp_bat: ps.battery.temp,
-            v_limit: 27.8,
-        };
+        let hin = Inputs { pedal_acc: p, pedal_brake: 0.0, ..controller_inputs(&plant, &ps, 27.8) };
         let pin = PlantInputs { pedal_acc_in: p, ..plant_inputs(&out, 0.0, 0.0) };
         plant.communication_step(&mut ps, &pin, H);
         out = strategy.step(&mut hs, &hin, H);

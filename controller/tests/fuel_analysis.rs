@@ -5,22 +5,13 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use std::path::PathBuf;
-
 mod common;
-use common::plant_inputs;
+use common::{controller_inputs, cycle, plant_inputs, H, RPM};
 
 use hev_controller::{IceState, Inputs, Outputs, Strategy};
 use hev_cycle::Cycle;
 use hev_data::VehicleData;
 use hev_plant::{DriverMode, Plant};
-
-const H: f64 = 1e-3;
-const RPM: f64 = std::f64::consts::PI / 30.0;
-
-fn cycle(file: &str) -> Cycle {
-    Cycle::from_csv_file(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../cycles").join(file)).unwrap()
-}
 
 #[derive(Debug, Default, Clone)]
 struct Audit {
@@ -71,20 +62,7 @@ fn simulate(name: &str, c: &Cycle, strategy: &Strategy, soc0: f64) -> Audit {
     for k in 0..n {
         let t = k as f64 * H;
         let s = c.sample(t);
-        let hin = Inputs {
-            pedal_acc: ps.last.pedal_acc,
-            pedal_brake: ps.last.pedal_brake,
-            v_veh: ps.v,
-            a_veh: ps.last.a_veh,
-            w_ice: ps.omega_ice,
-            w_em: plant.em_to_wheel * ps.omega_front,
-            soc: ps.battery.soc,
-            u_bat: ps.last.u_bat,
-            i_bat: ps.last.i_bat,
-            p_bat: ps.last.p_bat,
-            temp_bat: ps.battery.temp,
-            v_limit: s.speed_limit,
-        };
+        let hin = controller_inputs(&plant, &ps, s.speed_limit);
         let pin = plant_inputs(&out, s.speed, s.grade);
         plant.communication_step(&mut ps, &pin, H);
         out = strategy.step(&mut hs, &hin, H);
@@ -216,20 +194,7 @@ fn kick(strategy: &Strategy, pedal: &dyn Fn(f64) -> f64, duration: f64) -> (Opti
     for k in 0..(duration / H).round() as usize {
         let t = k as f64 * H;
         let p = pedal(t);
-        let hin = Inputs {
-            pedal_acc: p,
-            pedal_brake: 0.0,
-            v_veh: ps.v,
-            a_veh: ps.last.a_veh,
-            w_ice: ps.omega_ice,
-            w_em: plant.em_to_wheel * ps.omega_front,
-            soc: ps.battery.soc,
-            u_bat: ps.last.u_bat,
-            i_bat: ps.last.i_bat,
-            p_bat: ps.last.p_bat,
-            temp_bat: ps.battery.temp,
-            v_limit: 27.8,
-        };
+        let hin = Inputs { pedal_acc: p, pedal_brake: 0.0, ..controller_inputs(&plant, &ps, 27.8) };
         let pin = hev_plant::PlantInputs { pedal_acc_in: p, ..plant_inputs(&out, 0.0, 0.0) };
         plant.communication_step(&mut ps, &pin, H);
         out = strategy.step(&mut hs, &hin, H);

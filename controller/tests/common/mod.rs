@@ -1,7 +1,42 @@
-//! Shared by the closed-loop test benches: the controller's commands as the plant's inputs.
+//! Shared by the closed-loop test benches: the controller's commands as the plant's inputs,
+//! the plant's sensors as the controller's inputs, and the committed cycles.
 
-use hev_controller::Outputs;
-use hev_plant::PlantInputs;
+#![allow(dead_code, clippy::unwrap_used)]
+
+use std::path::PathBuf;
+
+use hev_controller::{Inputs, Outputs};
+use hev_cycle::Cycle;
+use hev_plant::{Plant, PlantInputs, PlantState};
+
+/// Communication step of the benches [s].
+pub const H: f64 = 1e-3;
+/// rpm → rad/s.
+pub const RPM: f64 = std::f64::consts::PI / 30.0;
+
+/// A cycle of `cycles/` by file name.
+pub fn cycle(file: &str) -> Cycle {
+    Cycle::from_csv_file(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../cycles").join(file)).unwrap()
+}
+
+/// The controller's inputs from the plant's state after its last step (the driver model's
+/// pedals, the sensors) and the legal speed limit `v_limit`.
+pub fn controller_inputs(plant: &Plant, ps: &PlantState, v_limit: f64) -> Inputs {
+    Inputs {
+        pedal_acc: ps.last.pedal_acc,
+        pedal_brake: ps.last.pedal_brake,
+        v_veh: ps.v,
+        a_veh: ps.last.a_veh,
+        w_ice: ps.omega_ice,
+        w_em: plant.em_to_wheel * ps.omega_front,
+        soc: ps.battery.soc,
+        u_bat: ps.last.u_bat,
+        i_bat: ps.last.i_bat,
+        p_bat: ps.last.p_bat,
+        temp_bat: ps.battery.temp,
+        v_limit,
+    }
+}
 
 /// The plant inputs for the controller's outputs `o` and the cycle's speed and grade (the
 /// open-loop pedals stay 0; a test that drives them overrides the fields).
