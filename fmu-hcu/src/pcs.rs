@@ -69,8 +69,7 @@ impl Pcs {
         options.grid = grid;
         options.soc_final = soc_final;
         options.accept_higher_final_soc = true;
-        let layers = if options.start_penalty > 0.0 { 2 } else { 1 };
-        let mut solver = DpSolver::new(profile.len(), grid, layers).map_err(|e| format!("PCS: {e}"))?;
+        let mut solver = DpSolver::new(profile.len(), grid, options.layers(&model)).map_err(|e| format!("PCS: {e}"))?;
         solver.backward(&model, &profile, &options).map_err(|e| format!("PCS: {e}"))?;
         Ok(Pcs { model, profile, solver, options, cycle_name: cycle.name().to_owned() })
     }

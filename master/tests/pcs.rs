@@ -5,7 +5,7 @@
 //! Measured figures (printed by each test) are in docs/pcs.md.
 
 // Test helpers may unwrap: a failure there is a failed test.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -17,6 +17,8 @@ const SOC_INIT: f64 = 0.9;
 const SOC_FINAL: f64 = 0.3;
 const ECO: f64 = 0.0;
 const NORMAL: f64 = 0.5;
+/// SOC grid of the PCS runs.
+const PCS_GRID: i32 = 256;
 /// Fuel density of the default data [kg/l] (for the printed l/100 km only).
 const FUEL_DENSITY: f64 = 0.745;
 
@@ -49,6 +51,9 @@ fn run(cycle: &str, strategy: i32, style: f64, extra: &[Setting]) -> Run {
     ];
     if strategy == 2 {
         settings.push(Setting { name: "hcu.pcs_cycle_file".into(), value: path.display().to_string() });
+        // 256 SOC points: at the default 64 the plan stays about one cell (0.01 SOC) above
+        // SOC_min while the ICE is off and ends near 0.331 (docs/pcs.md).
+        settings.push(Setting { name: "hcu.pcs_soc_grid".into(), value: PCS_GRID.to_string() });
     }
     settings.extend(extra.iter().cloned());
     let config = Config {
@@ -104,15 +109,17 @@ fn run(cycle: &str, strategy: i32, style: f64, extra: &[Setting]) -> Run {
     Run { totals, ice_on_per_second, plan_deviation }
 }
 
-/// The long-trip runs every test below compares, each run once.
+/// The long-trip runs the tests below compare, each run once: strategy 2 eco and normal,
+/// strategy 1 eco, strategy 0.
 fn long_trip(strategy: i32, style: f64) -> &'static Run {
-    static RUNS: [OnceLock<Run>; 3] = [OnceLock::new(), OnceLock::new(), OnceLock::new()];
+    static RUNS: [OnceLock<Run>; 4] = [OnceLock::new(), OnceLock::new(), OnceLock::new(), OnceLock::new()];
     let i = match (strategy, style == ECO) {
         (2, true) => 0,
         (2, false) => 1,
-        _ => 2,
+        (1, true) => 2,
+        (0, _) => 3,
+        _ => panic!("strategy {strategy}, style {style} is not one of the cached runs"),
     };
-    assert!(strategy == 2 || style == ECO, "only strategy 1 eco is cached");
     RUNS[i].get_or_init(|| run("wltc_3b_twice", strategy, style, &[]))
 }
 
@@ -125,8 +132,9 @@ fn long_trip_ends_at_the_target_soc_with_less_fuel_than_strategy_1() {
     // final_soc_tolerance 0.025 (docs/pcs.md), not 0.02.
     let end = pcs.totals.soc_final;
     assert!((end - SOC_FINAL).abs() <= 0.025, "final SOC {end}");
-    // The policy at the measured SOC keeps the vehicle on the plan.
-    assert!(pcs.plan_deviation < 0.02, "SOC left the plan by {}", pcs.plan_deviation);
+    // The policy at the measured SOC keeps the vehicle on the plan (0.03 SOC = 200 Wh; the
+    // largest deviations come where TC1 or the SOC guard overrule the schedule).
+    assert!(pcs.plan_deviation < 0.03, "SOC left the plan by {}", pcs.plan_deviation);
     // Same fixed style, same start: fuel clearly below the driveability controller alone.
     assert!(pcs.totals.fuel_mass < 0.9 * s1.totals.fuel_mass, "{} vs {}", pcs.totals.fuel_mass, s1.totals.fuel_mass);
 }
@@ -140,8 +148,6 @@ fn with_the_pcs_eco_uses_less_fuel_than_normal() {
 }
 
 #[test]
-#[ignore = "issue #7 open: with the same schedule the quasistatic model books +38 % fuel and ends 0.16 SOC higher \
-than the co-simulation (no start/speed-ramp transients, no parallel mode in the model; docs/pcs.md)"]
 fn the_quasistatic_model_matches_the_co_simulation_with_the_same_schedule() {
     // The dynamic run's ICE state per second replayed through the quasistatic model.
     let pcs = long_trip(2, ECO);
@@ -171,8 +177,9 @@ fn the_quasistatic_model_matches_the_co_simulation_with_the_same_schedule() {
 }
 
 #[test]
-fn a_start_penalty_cuts_the_ice_starts() {
-    // [pcs].start_penalty = 2 g per start (a copy of the default data) against the default 0.
+fn with_a_start_penalty_the_ice_starts_less_often_than_in_strategy_0() {
+    // [pcs].start_penalty = 2 g per start (a copy of the default data) against the default 0
+    // and against strategy 0 on the same trip.
     let dir = std::env::temp_dir().join(format!("hevsim-pcs-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let text = std::fs::read_to_string(root().join("data").join("hev_default.toml")).unwrap();
@@ -183,15 +190,13 @@ fn a_start_penalty_cuts_the_ice_starts() {
     let penalised =
         run("wltc_3b_twice", 2, ECO, &[Setting { name: "hcu.param_file".into(), value: file.display().to_string() }]);
     let plain = long_trip(2, ECO);
+    let initial = long_trip(0, ECO);
     let _ = std::fs::remove_dir_all(&dir);
-    assert!(
-        2 * penalised.totals.ice_starts < plain.totals.ice_starts,
-        "{} vs {} starts",
-        penalised.totals.ice_starts,
-        plain.totals.ice_starts
-    );
-    // ... for little fuel: within 3 % of the unpenalised run, the same final SOC.
-    assert!((penalised.totals.fuel_mass / plain.totals.fuel_mass - 1.0).abs() < 0.03);
+    let starts = (penalised.totals.ice_starts, plain.totals.ice_starts, initial.totals.ice_starts);
+    assert!(10 * starts.0 <= 6 * starts.1, "penalised vs plain: {starts:?}");
+    assert!(starts.0 < starts.2, "penalised vs strategy 0: {starts:?}");
+    // ... for no more fuel (within 1 %), the same final SOC.
+    assert!(penalised.totals.fuel_mass < 1.01 * plain.totals.fuel_mass);
     assert!((penalised.totals.soc_final - plain.totals.soc_final).abs() < 0.005);
 }
 

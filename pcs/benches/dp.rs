@@ -31,7 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             o.grid = grid;
             o.soc_final = soc_final;
             let t = Instant::now();
-            let mut solver = DpSolver::new(prof.len(), grid, 1)?;
+            let mut solver = DpSolver::new(prof.len(), grid, o.layers(&model))?;
             let setup = t.elapsed();
             let mut plan = None;
             let time = best(5, || {

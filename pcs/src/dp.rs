@@ -1,8 +1,10 @@
 //! Dynamic programming over a known cycle (thesis §3.4.2, (3.81)–(3.88)).
 //!
-//! State: the SOC χ on a uniform grid of `grid` points in [SOC_min, SOC_max], optionally a
-//! second state, the ICE's state in the previous step (only when a start penalty is set;
-//! the same structure carries a minimum on-time or any other discrete state). Control:
+//! State: the SOC χ on a uniform grid of `grid` points in [SOC_min, SOC_max], and a second
+//! state, the ICE's state in the previous step, when a start costs something — a start
+//! penalty, or the start transient of the quasistatic model (`[pcs].start_time`: in the
+//! step the ICE starts in, it delivers only after the transient). Without either the SOC is
+//! the only state. The same structure carries a minimum on-time or any other discrete state. Control:
 //! ζ ∈ {off, on}. Step: the profile's Δt.
 //!
 //! - Terminal cost (3.84): g_N(χ) = `final_penalty` · |χ − SOC_final|.
@@ -67,6 +69,18 @@ impl DpOptions {
             start_penalty: p.start_penalty.value,
             ice_initially_on: false,
             accept_higher_final_soc: false,
+        }
+    }
+}
+
+impl DpOptions {
+    /// DP layers the problem needs: 2 (SOC and the ICE's previous state) when a start has a
+    /// cost — a start penalty or the model's start transient — else 1.
+    pub fn layers(&self, model: &QuasistaticModel) -> usize {
+        if self.start_penalty > 0.0 || model.start_time > 0.0 {
+            2
+        } else {
+            1
         }
     }
 }
@@ -156,6 +170,7 @@ pub struct DpSolver {
     node_r: Vec<f64>,
     pos_off: Vec<f64>,
     pos_on: Vec<f64>,
+    pos_start: Vec<f64>,
     /// Start penalty of the last backward recursion [kg] (`None`: not solved yet).
     solved_penalty: Option<f64>,
     /// SOC grid of the last backward recursion: first node and 1 / spacing.
@@ -191,6 +206,7 @@ impl DpSolver {
             node_r: vec![0.0; grid],
             pos_off: vec![0.0; grid],
             pos_on: vec![0.0; grid],
+            pos_start: vec![0.0; grid],
             solved_penalty: None,
             x0: 0.0,
             inv_dx: 1.0,
@@ -228,7 +244,7 @@ impl DpSolver {
     ) -> Result<(), PcsError> {
         self.solved_penalty = None;
         check_options(model, options)?;
-        let layers_needed = if options.start_penalty > 0.0 { 2 } else { 1 };
+        let layers_needed = options.layers(model);
         if profile.len() != self.steps || options.grid != self.grid || layers_needed != self.layers {
             return Err(PcsError::InvalidArgument(format!(
                 "workspace for {} steps × {} points × {} layers, problem has {} × {} × {}",
@@ -274,8 +290,10 @@ impl DpSolver {
         for k in (0..n).rev() {
             let s = &profile.steps[k];
             let (p_off, p_on, fuel_on) = (s.p_bat_off, s.p_bat_on, s.fuel_on);
+            let (p_start, fuel_start) = (s.p_bat_start, s.fuel_start);
             let power_ok = |p: f64| p <= model.p_discharge_max && p >= model.p_charge_max - 1e-6;
             let (off_ok, on_ok) = (power_ok(p_off) && !s.ice_required, power_ok(p_on));
+            let start_ok = power_ok(p_start);
             // Pass 1, branch-free (vectorisable): (3.101) and (3.102) per node, in the
             // cancellation-free form I = 2P / (U + √(U² − 4 R P)); the next SOC as a grid
             // position, or −1 where the combination is infeasible.
@@ -296,6 +314,12 @@ impl DpSolver {
                 self.pos_off[i] = position(x, u, r4, p_off, off_ok, true);
                 self.pos_on[i] = position(x, u, r4, p_on, on_ok, false);
             }
+            if layers == 2 {
+                for i in 0..g {
+                    let (x, u, r4) = (self.node_soc[i], self.node_u[i], self.node_r[i]);
+                    self.pos_start[i] = position(x, u, r4, p_start, start_ok, false);
+                }
+            }
             // Pass 2: interpolation of J_{k+1}, minimum over ζ.
             let next_off = &self.next[0..g];
             let next_on = &self.next[(layers - 1) * g..layers * g];
@@ -315,7 +339,9 @@ impl DpSolver {
                 if layers == 1 {
                     self.cur[i] = c_off.min(c_on);
                 } else {
-                    self.cur[i] = c_off.min(c_on + pen);
+                    // Layer 0: the ICE was off, "on" is a start; layer 1: it was running.
+                    let c_start = fuel_start + at(next_on, self.pos_start[i], i);
+                    self.cur[i] = c_off.min(c_start + pen);
                     self.cur[g + i] = c_off.min(c_on);
                 }
             }
@@ -356,8 +382,10 @@ impl DpSolver {
             &self.j[base..base + g]
         };
         let (u, r) = model.circuit(soc);
+        // With one layer there is no start transient (DpOptions::layers): start = on.
+        let (p_on, fuel_on) = s.with_ice(true, prev_on || layers == 1);
         let off = model.battery_step(soc, u, r, s.p_bat_off, profile.dt, false);
-        let on = model.battery_step(soc, u, r, s.p_bat_on, profile.dt, true);
+        let on = model.battery_step(soc, u, r, p_on, profile.dt, true);
         let off = if s.ice_required { BatteryStep::Infeasible("TC1 starts the ICE (EM power)") } else { off };
         let c_off = match off {
             BatteryStep::Ok { soc, .. } => Some((interp(row(false), self.x0, self.inv_dx, soc), soc)),
@@ -366,16 +394,18 @@ impl DpSolver {
         let c_on = match on {
             BatteryStep::Ok { soc, .. } => {
                 let start = if prev_on || layers == 1 { 0.0 } else { pen };
-                Some((s.fuel_on + start + interp(row(true), self.x0, self.inv_dx, soc), soc))
+                Some((fuel_on + start + interp(row(true), self.x0, self.inv_dx, soc), soc))
             }
             BatteryStep::Infeasible(_) => None,
         };
         match (c_off, c_on) {
-            (Some((a, x)), Some((b, y))) => {
-                Ok(if b < a { Decision { ice_on: true, next_soc: y } } else { Decision { ice_on: false, next_soc: x } })
-            }
-            (Some((_, x)), None) => Ok(Decision { ice_on: false, next_soc: x }),
-            (None, Some((_, y))) => Ok(Decision { ice_on: true, next_soc: y }),
+            (Some((a, x)), Some((b, y))) => Ok(if b < a {
+                Decision { ice_on: true, next_soc: y, fuel: fuel_on }
+            } else {
+                Decision { ice_on: false, next_soc: x, fuel: 0.0 }
+            }),
+            (Some((_, x)), None) => Ok(Decision { ice_on: false, next_soc: x, fuel: 0.0 }),
+            (None, Some((_, y))) => Ok(Decision { ice_on: true, next_soc: y, fuel: fuel_on }),
             (None, None) => {
                 let why = |b: BatteryStep| match b {
                     BatteryStep::Infeasible(w) => w,
@@ -421,13 +451,11 @@ impl DpSolver {
             let l = if layers == 2 && prev_on { 1 } else { 0 };
             interp(&self.j[l * g..(l + 1) * g], self.x0, self.inv_dx, x)
         };
-        for (k, s) in profile.steps.iter().enumerate() {
+        for k in 0..profile.len() {
             soc.push(x);
             let d = self.decide(model, profile, k, x, prev_on)?;
             x = d.next_soc;
-            if d.ice_on {
-                fuel += s.fuel_on;
-            }
+            fuel += d.fuel;
             schedule.push(d.ice_on);
             prev_on = d.ice_on;
         }
@@ -468,6 +496,8 @@ pub struct Decision {
     pub ice_on: bool,
     /// SOC at the end of the step by the quasistatic model.
     pub next_soc: f64,
+    /// Fuel of the step [kg] (with the start transient if the ICE starts in it).
+    pub fuel: f64,
 }
 
 fn check_options(model: &QuasistaticModel, o: &DpOptions) -> Result<(), PcsError> {
@@ -518,6 +548,5 @@ fn final_soc_error(model: &QuasistaticModel, profile: &CycleProfile, o: &DpOptio
 
 /// Solves with a fresh workspace.
 pub fn solve(model: &QuasistaticModel, profile: &CycleProfile, options: &DpOptions) -> Result<PcsPlan, PcsError> {
-    let layers = if options.start_penalty > 0.0 { 2 } else { 1 };
-    DpSolver::new(profile.len(), options.grid, layers)?.solve(model, profile, options)
+    DpSolver::new(profile.len(), options.grid, options.layers(model))?.solve(model, profile, options)
 }

@@ -30,6 +30,7 @@
 
 use hev_controller::ccu::TC1_POWER_MARGIN;
 use hev_controller::engine_speed::EngineSpeed;
+use hev_controller::pedal_map::PedalMap;
 use hev_cycle::Cycle;
 use hev_data::engine::EcvtLine;
 use hev_data::{Battery, ElectricMachine, Engine, VehicleData};
@@ -117,10 +118,31 @@ pub struct StepPoint {
     pub p_eg: f64,
     /// Fuel mass over the step while on [kg].
     pub fuel_on: f64,
+    /// Battery power in a step in which the ICE starts (it delivers only after
+    /// `[pcs].start_time`) [W].
+    pub p_bat_start: f64,
+    /// Fuel mass of a step in which the ICE starts [kg].
+    pub fuel_start: f64,
+    /// The mode map asks for parallel drive (clutch closed) in this step: the ICE, if on,
+    /// runs at the clutch speed and drives the wheels (strategy 1/2's parallel mode).
+    pub parallel: bool,
     /// The HCU's TC1 (3.64) starts the ICE in this step whatever the schedule says (EM
     /// electrical power above P_dchg − 30 kW): ICE off is not a control the vehicle can
     /// follow here, so the DP treats it as infeasible.
     pub ice_required: bool,
+}
+
+impl StepPoint {
+    /// Battery power [W] and fuel mass [kg] of the step with the ICE off (`on` false),
+    /// running since an earlier step, or starting in this one (`was_on` false).
+    #[inline]
+    pub fn with_ice(&self, on: bool, was_on: bool) -> (f64, f64) {
+        match (on, was_on) {
+            (false, _) => (self.p_bat_off, 0.0),
+            (true, true) => (self.p_bat_on, self.fuel_on),
+            (true, false) => (self.p_bat_start, self.fuel_start),
+        }
+    }
 }
 
 /// Everything of a cycle that does not depend on the SOC, per step of length `dt`.
@@ -202,10 +224,16 @@ pub struct QuasistaticModel {
     recup_corner: f64,
     recup_fade: f64,
     charge_power: f64,
+    /// Start transient [s] (`[pcs].start_time`).
+    pub start_time: f64,
     ice_power_min: f64,
     ice_power_max: f64,
     battery: Battery,
     battery_temp: f64,
+    /// The HCU's mode map (its parallel window decides the clutch).
+    map: PedalMap,
+    /// ω_clutch / ω_EM = i_ICE / i_EM.
+    clutch_per_em: f64,
     /// Capacity [A·s].
     capacity: f64,
     /// Battery limits (Table 3.1).
@@ -257,10 +285,13 @@ impl QuasistaticModel {
             recup_corner: data.strategy.recuperation_corner_speed.value,
             recup_fade: data.strategy.recuperation_fade_speed.value,
             charge_power: data.pcs.charge_power.value,
+            start_time: data.pcs.start_time.value,
             ice_power_min: data.strategy.ice_power_min.value,
             ice_power_max,
             battery: b.clone(),
             battery_temp: data.pcs.battery_temperature.value,
+            map: PedalMap::from_data(data),
+            clutch_per_em: i2 / i1,
             capacity: b.capacity.value * 3600.0,
             p_charge_max: b.power_charge_max.value,
             p_discharge_max: b.power_discharge_max.value,
@@ -340,11 +371,25 @@ impl QuasistaticModel {
             let s1 = cursor.sample(t0 + dt);
             steps.push(self.demand(t0, 0.5 * (s0.speed + s1.speed), (s1.speed - s0.speed) / dt, s_mid.grade)?);
         }
-        // ICE while on: speeds first (3.94 needs the next step's speed), then the rest.
+        // The mode map's parallel window with its hysteresis (pedal = EM demand over the
+        // EM's full load, as the map reads it).
+        let mut parallel = false;
+        for s in steps.iter_mut() {
+            let limit = self.em.torque_limit(s.w_em);
+            let pedal = if s.t_em > 0.0 && limit > 0.0 { s.t_em / limit } else { 0.0 };
+            parallel = if parallel {
+                !self.map.outside_parallel_exit(s.v, pedal)
+            } else {
+                self.map.in_parallel_entry(s.v, pedal, s.a)
+            };
+            s.parallel = parallel;
+        }
+        // ICE while on: speeds first (3.94 needs the next step's speed), then the rest. In
+        // parallel the ICE turns at the clutch speed.
         for s in steps.iter_mut() {
             let p_req = self.ice_request(s.p_em);
-            let w =
-                line.engine_speed(s.v, style, p_req).clamp(self.engine.speed_idle.value, self.engine.speed_max.value);
+            let w = if s.parallel { s.w_em * self.clutch_per_em } else { line.engine_speed(s.v, style, p_req) };
+            let w = w.clamp(self.engine.speed_idle.value, self.engine.speed_max.value);
             s.w_ice = if w.is_finite() { w } else { self.engine.speed_idle.value };
         }
         for k in 0..n {
@@ -417,6 +462,20 @@ impl QuasistaticModel {
     /// Fills the ICE-on fields of a step whose engine speed `s.w_ice` is set; `w_next` is the
     /// speed in the next step (shaft inertia, 3.94).
     fn ice_on(&self, s: &mut StepPoint, w_next: f64, dt: f64) {
+        if s.parallel {
+            self.ice_on_parallel(s, dt);
+        } else {
+            self.ice_on_series(s, w_next, dt);
+        }
+        // Start step: fuel and ICE power only for the part of the step after the start
+        // transient (a transient longer than the step is cut at the step).
+        let running = (1.0 - self.start_time / dt).clamp(0.0, 1.0);
+        s.p_bat_start = s.p_bat_off + running * (s.p_bat_on - s.p_bat_off);
+        s.fuel_start = running * s.fuel_on;
+    }
+
+    /// The ICE-on fields of a series step.
+    fn ice_on_series(&self, s: &mut StepPoint, w_next: f64, dt: f64) {
         let w = s.w_ice;
         let t_line = self.line.torque_at_speed(w).min(self.engine.full_load_torque(w)).max(0.0);
         // (3.94): kinetic energy ½Θ(ω_next² − ω²) of the ICE/EG shaft over the step.
@@ -461,6 +520,40 @@ impl QuasistaticModel {
         s.fuel_on = self.engine.fuel_rate(w, t_ice) * dt;
     }
 
+    /// The ICE-on fields of a parallel step: the ICE at the clutch speed with the eCVT line's
+    /// torque at that speed, at most the wheel demand plus what the battery's charge limit
+    /// takes (the HCU's rule, thesis §3.3.2); its torque replaces EM torque one for one at
+    /// the EM shaft (ω_clutch·T_ICE = ω_EM·ΔT_EM), the EM covers the rest or generates the
+    /// surplus; no generator power.
+    fn ice_on_parallel(&self, s: &mut StepPoint, dt: f64) {
+        let w = s.w_ice.max(1.0);
+        let t_line = self.line.torque_at_speed(w).min(self.engine.full_load_torque(w)).max(0.0);
+        let surplus = (self.aux - self.p_charge_max).max(0.0);
+        let cap = ((s.t_em.max(0.0) * s.w_em).max(0.0) + surplus) / w;
+        let p_bat = |t_ice: f64| {
+            let t_em = s.t_em - t_ice * self.clutch_per_em;
+            Self::em_electrical(&self.em, s.w_em, t_em) + self.aux
+        };
+        let mut t_ice = t_line.min(cap);
+        if p_bat(t_ice) < self.p_charge_max {
+            // Battery power falls monotonically with the ICE torque: bisection on [0, t].
+            let (mut lo, mut hi) = (0.0, t_ice);
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + hi);
+                if p_bat(mid) < self.p_charge_max {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            t_ice = lo;
+        }
+        s.t_ice = t_ice;
+        s.p_eg = 0.0;
+        s.p_bat_on = p_bat(t_ice);
+        s.fuel_on = self.engine.fuel_rate(w, t_ice) * dt;
+    }
+
     fn eg_efficiency(&self, w_eg: f64, t_eg: f64) -> f64 {
         self.eg.efficiency.eval(w_eg.abs(), t_eg.abs()).max(1e-3)
     }
@@ -502,8 +595,9 @@ impl QuasistaticModel {
         BatteryStep::Ok { current, soc: next.max(self.soc_min) }
     }
 
-    /// Forward pass over `profile` with the ICE schedule `schedule` from `soc_init`, writing
-    /// the SOC at each step start and at the end into `soc` (len = steps + 1). No
+    /// Forward pass over `profile` with the ICE schedule `schedule` from `soc_init` (the ICE
+    /// off before the first step; a step in which it starts has the start transient),
+    /// writing the SOC at each step start and at the end into `soc` (len = steps + 1). No
     /// allocation. Returns the fuel [kg].
     pub fn simulate_into(
         &self,
@@ -522,19 +616,19 @@ impl QuasistaticModel {
         }
         let mut x = soc_init;
         let mut fuel = 0.0;
+        let mut was_on = false;
         for (k, (s, &on)) in profile.steps.iter().zip(schedule).enumerate() {
             soc[k] = x;
             let (u, r) = self.circuit(x);
-            let p = if on { s.p_bat_on } else { s.p_bat_off };
+            let (p, step_fuel) = s.with_ice(on, was_on);
+            was_on = on;
             match self.battery_step(x, u, r, p, profile.dt, on) {
                 BatteryStep::Ok { soc: next, .. } => x = next,
                 BatteryStep::Infeasible(why) => {
                     return Err(PcsError::ScheduleInfeasible { step: k, t: s.t, reason: why.to_string() })
                 }
             }
-            if on {
-                fuel += s.fuel_on;
-            }
+            fuel += step_fuel;
         }
         soc[n] = x;
         Ok(fuel)
@@ -545,9 +639,11 @@ impl QuasistaticModel {
         let mut soc = vec![0.0; profile.len() + 1];
         let fuel = self.simulate_into(profile, schedule, soc_init, &mut soc)?;
         let mut current = Vec::with_capacity(profile.len());
+        let mut was_on = false;
         for (k, (s, &on)) in profile.steps.iter().zip(schedule).enumerate() {
             let (u, r) = self.circuit(soc[k]);
-            let p = if on { s.p_bat_on } else { s.p_bat_off };
+            let (p, _) = s.with_ice(on, was_on);
+            was_on = on;
             if let BatteryStep::Ok { current: i, .. } = self.battery_step(soc[k], u, r, p, profile.dt, on) {
                 current.push(i);
             }

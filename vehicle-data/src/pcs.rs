@@ -26,8 +26,13 @@ pub struct Pcs {
     pub final_soc_penalty: Quantity,
     /// Cost Φ (3.84)/(3.85) of an infeasible state/control combination [kg of fuel].
     pub infeasible_penalty: Quantity,
-    /// Fuel-equivalent cost of one ICE start (0: no start penalty, SOC the only state) [kg].
+    /// Fuel-equivalent cost of one ICE start (0: no start penalty) [kg].
     pub start_penalty: Quantity,
+    /// Time after a start before the ICE delivers at its operating point (start routine and
+    /// speed ramp); the quasistatic model books the start step's fuel and generator power
+    /// only for the rest of the step (0: no start transient; > 0 adds the ICE state as a
+    /// second DP state) [s].
+    pub start_time: Quantity,
     /// Charging power the ICE adds to the drive demand while on (eCVT-optimal line) [W].
     pub charge_power: Quantity,
     /// Battery temperature for U_oc(SOC) and R_i(SOC) of (3.101) [degC].
@@ -48,6 +53,7 @@ impl Pcs {
         self.final_soc_penalty.check(&k("final_soc_penalty"), "kg", 0.0, 1e6)?;
         self.infeasible_penalty.check(&k("infeasible_penalty"), "kg", 1.0, 1e9)?;
         self.start_penalty.check(&k("start_penalty"), "kg", 0.0, 1.0)?;
+        self.start_time.check(&k("start_time"), "s", 0.0, 10.0)?;
         self.charge_power.check(&k("charge_power"), "W", 0.0, 100e3)?;
         self.battery_temperature.check(&k("battery_temperature"), "degC", -40.0, 60.0)?;
         if self.infeasible_penalty.value <= self.final_soc_penalty.value {
