@@ -85,10 +85,25 @@ impl Pcs {
             .forward(&self.model, &self.profile, &options)
             .map_err(|e| format!("PCS over '{}' from SOC {soc}: {e}", self.cycle_name))?;
         let warning = (plan.final_soc > options.soc_final + options.final_tolerance).then(|| {
+            let all_electric = vec![false; self.profile.len()];
+            let why = match self.model.simulate(&self.profile, &all_electric, soc) {
+                Ok(t) if t.final_soc > options.soc_final + options.final_tolerance => format!(
+                    "the cycle needs too little energy to use the battery down to it from SOC {soc}: all-electric \
+                     driving ends at {:.4}",
+                    t.final_soc
+                ),
+                _ => {
+                    let cell = (self.model.soc_max - self.model.soc_min) / (options.grid.max(2) - 1) as f64;
+                    format!(
+                        "with {} SOC points (a cell is {cell:.4} SOC) the plan keeps about a cell above SOC_min \
+                         while the ICE is off; raise pcs_soc_grid (256 points reach the target window)",
+                        options.grid
+                    )
+                }
+            };
             format!(
-                "PCS over '{}': the planned SOC ends at {:.4}, above the target {} (the cycle needs too little \
-                 energy to use the battery down to it from SOC {soc})",
-                self.cycle_name, plan.final_soc, options.soc_final
+                "PCS over '{}': the planned SOC ends at {:.4}, above the target {} ± {}: {why}",
+                self.cycle_name, plan.final_soc, options.soc_final, options.final_tolerance
             )
         });
         let first = plan.schedule.first().copied().unwrap_or(false);

@@ -293,6 +293,9 @@ fn layout_settings(layout: &Layout, drive: &Drive) -> Result<Vec<Setting>, Strin
             if layout.strategy == 2 {
                 let abs = std::fs::canonicalize(path).map_err(|e| format!("{}: {e}", path.display()))?;
                 s.push(setting("hcu.pcs_cycle_file", abs.display()));
+                // 256 SOC points: at the default 64 the plan keeps about a grid cell above
+                // SOC_min and ends the long trip at 0.330 instead of 0.32 (docs/pcs.md).
+                s.push(setting("hcu.pcs_soc_grid", 256));
             }
         }
     }
@@ -1274,7 +1277,7 @@ fn report_markdown(report: &StudyReport, results: &[RunResult], options: &StudyO
     md.push_str(
         "Layouts (controller parameters): initial = `hcu.strategy=0`; driveability eco / normal / sporty = \
          `hcu.strategy=1, hcu.style_mode=1, hcu.style_fixed=0 / 0.5 / 1`; PCS eco / normal = `hcu.strategy=2`, \
-         style fixed 0 / 0.5, `hcu.pcs_cycle_file` = the cycle driven. Manoeuvres: `plant.driver_mode=1`, pedals \
+         style fixed 0 / 0.5, `hcu.pcs_cycle_file` = the cycle driven, `hcu.pcs_soc_grid=256`. Manoeuvres: `plant.driver_mode=1`, pedals \
          from `data/manoeuvres.toml`. Cycles: `plant.soc_init=0.9`.\n\n",
     );
     // Did strategy 2 do anything different from strategy 1?

@@ -55,18 +55,27 @@ def test_strategy_2_without_a_cycle_fails_initialisation_with_the_reason(new_ins
 
 
 def test_strategy_2_plans_at_initialisation(new_instance, hcu):
-    """Strategy 2 over the long trip from SOC 0.9: no warning, the plan starts at the actual
-    SOC; over one WLTC the target 0.3 is out of reach (all-electric ends near 0.4), which is a
-    warning, and the schedule keeps the ICE off at the start."""
-    for cycle, warned in [("wltc_3b_twice.csv", False), ("wltc_3b.csv", True)]:
+    """Strategy 2 over the long trip from SOC 0.9 (256 SOC points): no warning, the plan starts
+    at the actual SOC; over one WLTC the target 0.3 is out of reach (all-electric ends near
+    0.4), and at 64 points the plan ends a grid cell high: warnings that say why. The schedule
+    keeps the ICE off at the start."""
+    cases = [
+        ("wltc_3b_twice.csv", 256, None),
+        ("wltc_3b.csv", 256, "too little energy"),
+        # At 64 points the plan keeps about a grid cell above SOC_min (docs/pcs.md).
+        ("wltc_3b_twice.csv", 64, "raise pcs_soc_grid"),
+    ]
+    for cycle, grid, warning in cases:
         inst = new_instance(hcu)
         assert inst.instantiate(logging_on=True)
         path = str(REPO / "cycles" / cycle)
-        inst.initialize(strategy=2, style_mode=1, style_fixed=0.0, pcs_cycle_file=path, soc=0.9, u_bat=350.0)
+        inst.initialize(
+            strategy=2, style_mode=1, style_fixed=0.0, pcs_cycle_file=path, pcs_soc_grid=grid, soc=0.9, u_bat=350.0
+        )
         warnings = [r for r in inst.log.records if r.status == WARNING]
-        assert (len(warnings) == 1) == warned, inst.log.text()
-        if warned:
-            assert "above the target" in warnings[0].message
+        assert len(warnings) == (0 if warning is None else 1), inst.log.text()
+        if warning is not None:
+            assert "above the target" in warnings[0].message and warning in warnings[0].message
         assert inst.get("pcs_soc_plan") == pytest.approx(0.9)
         inst.step(1.0)
         assert inst.get("pcs_ice_on") is False or inst.get("pcs_ice_on") == 0
