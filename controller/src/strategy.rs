@@ -523,8 +523,13 @@ impl Strategy {
                             self.engine_speed.target(v, style).clamp(e.speed_idle.value, e.speed_max.value).max(1.0);
                         let t_line = self.ecvt.line_torque_at_speed(w_target);
                         let idle_down = (braking || standstill) && !planned_on;
+                        // The charge ceiling holds at the actual speed too, and above the target
+                        // speed the ICE gives way by the speed controller's proportional torque:
+                        // the EG, held at the battery's charge limit, cannot brake the shaft
+                        // down itself.
+                        let overspeed = self.ecvt.kp * (w_ice - w_target).max(0.0);
                         let t = (if idle_down { p_ice / w_target } else { t_line })
-                            .min(p_ceiling / w_target)
+                            .min(p_ceiling / w_target.max(w_ice) - overspeed)
                             .max(p_floor / w_target)
                             .clamp(0.0, e.full_load_torque(w_target));
                         let c = self.ecvt.step(&mut st.ecvt, w_target, t, w_ice, h);

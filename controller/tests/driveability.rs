@@ -221,7 +221,7 @@ fn fuel_engine_speed_and_correlation_on_wltc_and_udds() {
     }
     for group in runs.chunks(4) {
         let (s0, eco, normal, sporty) = (&group[0], &group[1], &group[2], &group[3]);
-        for r in [eco, normal] {
+        for r in [eco, normal, sporty] {
             assert!(r.rms_rpm <= 150.0 && r.rms_samples > 10_000, "{}: RMS {} rpm", r.name, r.rms_rpm);
             assert!(r.correlation > s0.correlation + 0.2, "{}: {} vs {}", r.name, r.correlation, s0.correlation);
         }
@@ -235,7 +235,7 @@ fn fuel_engine_speed_and_correlation_on_wltc_and_udds() {
         let f = |r: &Run| r.fuel_corrected_l_100km;
         assert!(f(eco) < f(normal), "{}: {} vs {}", eco.name, f(eco), f(normal));
         assert!(f(normal) < 0.99 * f(s0), "{}: {} vs {}", normal.name, f(normal), f(s0));
-        // Sporty pays for its response: above normal on both cycles (WLTC 4.93, UDDS 3.89).
+        // Sporty pays for its response: above normal on both cycles (WLTC 4.75, UDDS 3.89).
         assert!(f(sporty) > f(normal), "{}: {} vs {}", sporty.name, f(sporty), f(normal));
     }
 }
