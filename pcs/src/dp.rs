@@ -20,8 +20,8 @@
 //!   is ζ*(k), and the SOC follows the quasistatic model exactly, so the planned SOC and fuel
 //!   are those of the model, not of the grid.
 //!
-//! Memory: J is kept for every step (f32, steps × layers × grid, 60 MB for 3646 × 4096),
-//! allocated once in [`DpSolver::new`]; the recursion allocates nothing.
+//! Memory: J is kept for every step (f32, steps × layers × grid, 120 MB for 3646 × 4096 × 2;
+//! at most [`MAX_COST_TO_GO`], 1 GiB), allocated once in [`DpSolver::new`]; the recursion allocates nothing.
 
 use std::time::{Duration, Instant};
 
@@ -155,6 +155,9 @@ fn interp<T: Copy + Into<f64>>(row: &[T], x0: f64, inv_dx: f64, x: f64) -> f64 {
     a + f * (b - a)
 }
 
+/// Largest cost-to-go table [f32 elements] a workspace allocates (1 GiB).
+pub const MAX_COST_TO_GO: usize = 1 << 28;
+
 /// Workspace of the solver: allocated once for a number of steps and grid points.
 #[derive(Clone, Debug)]
 pub struct DpSolver {
@@ -188,17 +191,25 @@ impl DpSolver {
         if !(1..=2).contains(&layers) || steps == 0 {
             return Err(PcsError::InvalidArgument(format!("steps = {steps}, layers = {layers}")));
         }
-        let size = (steps + 1).checked_mul(layers * grid).filter(|&s| s <= (1usize << 31));
+        // At most 1 GiB of cost-to-go (2^28 f32), and the allocation itself may fail
+        // cleanly: an FMU must not abort its host on a large `pcs_soc_grid`.
+        let size = (steps + 1).checked_mul(layers * grid).filter(|&s| s <= MAX_COST_TO_GO);
         let Some(size) = size else {
             return Err(PcsError::InvalidArgument(format!(
-                "{steps} steps × {grid} SOC points × {layers} needs more than 8 GiB of cost-to-go"
+                "{steps} steps × {grid} SOC points × {layers} layer(s) needs more than 1 GiB of cost-to-go \
+                 (use fewer SOC points or a longer step)"
             )));
         };
+        let mut j = Vec::new();
+        j.try_reserve_exact(size).map_err(|e| {
+            PcsError::InvalidArgument(format!("cannot allocate the cost-to-go ({} MiB): {e}", (size * 4) >> 20))
+        })?;
+        j.resize(size, 0.0);
         Ok(DpSolver {
             steps,
             grid,
             layers,
-            j: vec![0.0; size],
+            j,
             next: vec![0.0; layers * grid],
             cur: vec![0.0; layers * grid],
             node_soc: vec![0.0; grid],

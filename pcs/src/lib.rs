@@ -19,7 +19,7 @@ pub mod dp;
 pub mod error;
 pub mod quasistatic;
 
-pub use dp::{solve, Decision, DpOptions, DpSolver, PcsPlan};
+pub use dp::{solve, Decision, DpOptions, DpSolver, PcsPlan, MAX_COST_TO_GO};
 pub use error::PcsError;
 pub use quasistatic::{CycleProfile, EcvtOptimal, EngineSpeedLine, QuasistaticModel, StepPoint, StyleLine, Trajectory};
 

@@ -204,3 +204,12 @@ fn plan_csv_and_summary() {
     assert_eq!(csv.lines().count(), 1 + 1801);
     assert!(p.summary_json(d.fuel.density.value).contains("\"fuel_kg\""));
 }
+
+#[test]
+fn an_oversized_grid_is_an_error_not_an_abort() {
+    // 3646 steps × 65536 points × 2 layers would be 1.9 GB of cost-to-go: refused with a
+    // message before anything is allocated; just inside the limit it is accepted.
+    let e = hev_pcs::DpSolver::new(3646, 65536, 2).unwrap_err();
+    assert!(matches!(e, PcsError::InvalidArgument(_)) && e.to_string().contains("1 GiB"), "{e}");
+    assert!(hev_pcs::DpSolver::new(3646, 4096, 2).is_ok());
+}

@@ -54,6 +54,17 @@ def test_strategy_2_without_a_cycle_fails_initialisation_with_the_reason(new_ins
         expect_error(inst.raw("fmi2ExitInitializationMode", inst.c), inst.log, "pcs_cycle_file", fragment)
 
 
+def test_strategy_2_with_an_oversized_grid_fails_initialisation_cleanly(new_instance, hcu):
+    """65536 SOC points over the long trip would need 1.9 GB of cost-to-go: a logged error at
+    fmi2ExitInitializationMode, not an allocation abort of the host."""
+    inst = new_instance(hcu)
+    assert inst.instantiate(logging_on=True)
+    inst.set(strategy=2, pcs_cycle_file=str(REPO / "cycles" / "wltc_3b_twice.csv"), pcs_soc_grid=65536)
+    inst.setup(0.0, None)
+    inst.enter_init()
+    expect_error(inst.raw("fmi2ExitInitializationMode", inst.c), inst.log, "PCS", "1 GiB")
+
+
 def test_strategy_2_plans_at_initialisation(new_instance, hcu):
     """Strategy 2 over the long trip from SOC 0.9 (256 SOC points): no warning, the plan starts
     at the actual SOC; over one WLTC the target 0.3 is out of reach (all-electric ends near
