@@ -101,16 +101,21 @@ pub struct Signals {
     pub w_ice: f64,
 }
 
-/// TC1 (3.64) and TC3 (3.66): the ICE is needed when the EM's electrical power comes
-/// within this margin of the battery's discharge limit [W].
+/// TC1 (3.64), TC3 (3.66) and TC6 (3.69): the ICE is needed when the EM's electrical power
+/// comes within this margin of the battery's discharge limit [W].
 pub const TC1_POWER_MARGIN: f64 = 30000.0;
+/// The same for the EM current [A].
+pub const TC1_CURRENT_MARGIN: f64 = 50.0;
+/// TC5 (3.68): back from the hysteresis to on within these margins [W, A].
+pub const TC5_POWER_MARGIN: f64 = 20000.0;
+pub const TC5_CURRENT_MARGIN: f64 = 40.0;
 
 /// TC1 (3.64): start — EM power or current near the discharge limits, or kickdown, while
 /// the battery is not near its charge limits. Written clause by clause as printed (3.64).
 #[allow(clippy::nonminimal_bool)]
 pub fn tc1(l: &Limits, s: &Signals, p_kickdown: f64) -> bool {
     (s.p_em > l.p_dchg - TC1_POWER_MARGIN && s.p_bat > l.p_chg + 5000.0 && s.i_bat > l.i_chg + 10.0)
-        || (s.i_em > l.i_dchg - 50.0 && s.p_bat > l.p_chg + 5000.0 && s.i_bat > l.i_chg + 10.0)
+        || (s.i_em > l.i_dchg - TC1_CURRENT_MARGIN && s.p_bat > l.p_chg + 5000.0 && s.i_bat > l.i_chg + 10.0)
         || (s.p_em_pedal > p_kickdown && s.p_bat > l.p_chg + 5000.0 && s.i_bat > l.i_chg + 10.0)
 }
 
@@ -121,14 +126,15 @@ pub fn tc2(s: &Signals, w_idle: f64) -> bool {
 
 /// TC3 (3.66): enter the hysteresis — EM power and current well below the discharge limits.
 pub fn tc3(l: &Limits, s: &Signals) -> bool {
-    s.p_em < l.p_dchg - 30000.0 && s.i_em < l.i_dchg - 50.0
+    s.p_em < l.p_dchg - TC1_POWER_MARGIN && s.i_em < l.i_dchg - TC1_CURRENT_MARGIN
 }
 
 /// A stop the PCS schedules (strategy 2): TC3 with the same 10 kW / 10 A band below it that
 /// separates TC3 from TC5 in (3.66)/(3.68), so that a demand hovering at TC1's start
 /// threshold (P_dchg − 30 kW) does not stop and restart the ICE every few tenths of a second.
 pub fn scheduled_stop(l: &Limits, s: &Signals) -> bool {
-    s.p_em < l.p_dchg - 40000.0 && s.i_em < l.i_dchg - 60.0
+    let band = (TC1_POWER_MARGIN - TC5_POWER_MARGIN, TC1_CURRENT_MARGIN - TC5_CURRENT_MARGIN);
+    s.p_em < l.p_dchg - TC1_POWER_MARGIN - band.0 && s.i_em < l.i_dchg - TC1_CURRENT_MARGIN - band.1
 }
 
 /// TC4 (3.67): overcharging — straight to off, no hysteresis.
@@ -138,16 +144,14 @@ pub fn tc4(l: &Limits, s: &Signals) -> bool {
 
 /// TC5 (3.68): leave the hysteresis back to on — the discharge demand rises again.
 pub fn tc5(l: &Limits, s: &Signals) -> bool {
-    s.p_em > l.p_dchg - 20000.0 && s.i_em > l.i_dchg - 40.0
+    s.p_em > l.p_dchg - TC5_POWER_MARGIN && s.i_em > l.i_dchg - TC5_CURRENT_MARGIN
 }
 
 /// TC6 (3.69): stop from the hysteresis — low demand while braking, `after(1, sec)`
 /// (`after_elapsed`: the time in the hysteresis state has reached 1 s), or the battery near
 /// its charge limits.
 pub fn tc6(l: &Limits, s: &Signals, after_elapsed: bool) -> bool {
-    ((s.p_em < l.p_dchg - 30000.0 && s.i_em < l.i_dchg - 50.0 && s.p_driver < 0.0) && after_elapsed)
-        || (s.p_bat < l.p_chg + 5000.0)
-        || (s.i_bat < l.i_chg + 10.0)
+    ((tc3(l, s) && s.p_driver < 0.0) && after_elapsed) || (s.p_bat < l.p_chg + 5000.0) || (s.i_bat < l.i_chg + 10.0)
 }
 
 /// What else asks for, or forbids, the ICE.

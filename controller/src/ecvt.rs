@@ -55,28 +55,6 @@ pub struct EcvtCommand {
     pub eg_torque: f64,
 }
 
-/// Linear interpolation of `ys` over the non-decreasing `xs` at `x` by binary search, held at
-/// the ends; on a plateau of equal `xs` the first point's value (as `EcvtLine`'s lookups).
-fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    let n = xs.len().min(ys.len());
-    if n == 0 {
-        return 0.0;
-    }
-    if x.is_nan() || x <= xs[0] {
-        return ys[0];
-    }
-    if x >= xs[n - 1] {
-        return ys[n - 1];
-    }
-    let i = xs[..n].partition_point(|&a| a < x).clamp(1, n - 1);
-    let (a, b) = (xs[i - 1], xs[i]);
-    if b > a {
-        ys[i - 1] + (x - a) / (b - a) * (ys[i] - ys[i - 1])
-    } else {
-        ys[i]
-    }
-}
-
 /// The ICE load pedal giving torque `torque` at speed `omega` by the map (3.9), in [0, 1].
 pub fn pedal_for_torque(engine: &Engine, omega: f64, torque: f64) -> f64 {
     let (w, t) = (finite_or(omega, 0.0), finite_or(torque, 0.0));
@@ -112,12 +90,12 @@ impl Ecvt {
     /// Target (speed [rad/s], torque [N·m]) on the eCVT line for ICE power `power` [W].
     pub fn target(&self, power: f64) -> (f64, f64) {
         let p = finite_or(power, 0.0);
-        (interp(&self.line.power, &self.line.speed, p), interp(&self.line.power, &self.line.torque, p))
+        (self.line.speed_at_power(p), self.line.torque_at_power(p))
     }
 
     /// Torque of the eCVT line at speed `omega` [N·m].
     pub fn line_torque_at_speed(&self, omega: f64) -> f64 {
-        interp(&self.line.speed, &self.line.torque, finite_or(omega, 0.0))
+        self.line.torque_at_speed(finite_or(omega, 0.0))
     }
 
     /// Rated (largest) power of the line [W].

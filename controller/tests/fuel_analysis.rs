@@ -129,18 +129,12 @@ fn simulate(name: &str, c: &Cycle, strategy: &Strategy, soc0: f64) -> Audit {
 #[ignore]
 fn where_the_fuel_goes_on_wltc_and_udds() {
     let data = VehicleData::default_data().unwrap();
-    let s0 = Strategy::from_data(&data);
-    let s1 = |x: f64| Strategy::from_data(&data).with_driveability(true).with_style(Some(x));
     let (wltc, udds) = (cycle("wltc_3b.csv"), cycle("udds.csv"));
     let soc0: f64 = std::env::var("SOC0").map_or(0.6, |x| x.parse().unwrap());
     println!("SOC_0 = {soc0}");
     let jobs: Vec<(String, &Cycle, Strategy)> = [("WLTC", &wltc), ("UDDS", &udds)]
         .into_iter()
-        .flat_map(|(cn, c)| {
-            [("strategy 0", s0.clone()), ("eco", s1(0.0)), ("normal", s1(0.5)), ("sporty", s1(1.0))]
-                .into_iter()
-                .map(move |(ln, s)| (format!("{cn} {ln}"), c, s))
-        })
+        .flat_map(|(cn, c)| layouts(&data).into_iter().map(move |(ln, s)| (format!("{cn} {ln}"), c, s)))
         .collect();
     let runs: Vec<Audit> = std::thread::scope(|sc| {
         let hs: Vec<_> = jobs.iter().map(|(n, c, s)| sc.spawn(move || simulate(n, c, s, soc0))).collect();
@@ -211,16 +205,17 @@ fn kick(strategy: &Strategy, pedal: &dyn Fn(f64) -> f64, duration: f64) -> (Opti
     (start, p_max, w_max, ps.v, acc)
 }
 
+/// Strategy 0 and strategy 1 with the three fixed styles.
+fn layouts(data: &VehicleData) -> [(&'static str, Strategy); 4] {
+    let s1 = |x: f64| Strategy::from_data(data).with_driveability(true).with_style(Some(x));
+    [("s0", Strategy::from_data(data)), ("eco", s1(0.0)), ("normal", s1(0.5)), ("sporty", s1(1.0))]
+}
+
 #[test]
 #[ignore]
 fn pedal_kick_sweep() {
     let data = VehicleData::default_data().unwrap();
-    let layouts = [
-        ("s0", Strategy::from_data(&data)),
-        ("eco", Strategy::from_data(&data).with_driveability(true).with_style(Some(0.0))),
-        ("normal", Strategy::from_data(&data).with_driveability(true).with_style(Some(0.5))),
-        ("sporty", Strategy::from_data(&data).with_driveability(true).with_style(Some(1.0))),
-    ];
+    let layouts = layouts(&data);
     let peaks: Vec<f64> =
         std::env::var("PEAKS").unwrap_or("0.5,0.55,0.6,1.0".into()).split(',').map(|x| x.parse().unwrap()).collect();
     for &pk in &peaks {
@@ -256,12 +251,7 @@ fn pedal_kick_sweep() {
 #[ignore]
 fn load_80_acceleration() {
     let data = VehicleData::default_data().unwrap();
-    let layouts = [
-        ("s0", Strategy::from_data(&data)),
-        ("eco", Strategy::from_data(&data).with_driveability(true).with_style(Some(0.0))),
-        ("normal", Strategy::from_data(&data).with_driveability(true).with_style(Some(0.5))),
-        ("sporty", Strategy::from_data(&data).with_driveability(true).with_style(Some(1.0))),
-    ];
+    let layouts = layouts(&data);
     let prof = |t: f64| {
         if t < 1.0 {
             0.0

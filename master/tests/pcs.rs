@@ -19,8 +19,6 @@ const ECO: f64 = 0.0;
 const NORMAL: f64 = 0.5;
 /// SOC grid of the PCS runs.
 const PCS_GRID: i32 = 256;
-/// Fuel density of the default data [kg/l] (for the printed l/100 km only).
-const FUEL_DENSITY: f64 = 0.745;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -95,12 +93,13 @@ fn run(cycle: &str, strategy: i32, style: f64, extra: &[Setting]) -> Run {
     }
     let ice_on_per_second = on_samples.iter().map(|&(on, n)| 2 * on >= n.max(1)).collect();
     let plan_deviation = if strategy == 2 { rows.iter().map(|r| (r.2 - r.3).abs()).fold(0.0, f64::max) } else { 0.0 };
+    let density = hev_data::VehicleData::default_data().unwrap().fuel.density.value / 1000.0; // kg/l
     println!(
         "{cycle}, strategy {strategy}, style {style}{}: fuel {:.4} kg ({:.3} l/100 km), SOC {:.4} -> {:.4}, \
          ICE starts {}, on {:.0} s, largest |SOC - plan| {plan_deviation:.4}",
         if extra.is_empty() { "" } else { " (modified data)" },
         totals.fuel_mass,
-        totals.fuel_mass / FUEL_DENSITY / (totals.distance / 1e5),
+        totals.fuel_mass / density / (totals.distance / 1e5),
         totals.soc_initial,
         totals.soc_final,
         totals.ice_starts,
@@ -132,9 +131,11 @@ fn long_trip_ends_at_the_target_soc_with_less_fuel_than_strategy_1() {
     // final_soc_tolerance 0.025 (docs/pcs.md), not 0.02.
     let end = pcs.totals.soc_final;
     assert!((end - SOC_FINAL).abs() <= 0.025, "final SOC {end}");
-    // The policy at the measured SOC keeps the vehicle on the plan (0.03 SOC = 200 Wh; the
-    // largest deviations come where TC1 or the SOC guard overrule the schedule).
-    assert!(pcs.plan_deviation < 0.03, "SOC left the plan by {}", pcs.plan_deviation);
+    // The policy at the measured SOC keeps the vehicle on the plan: within the same window the
+    // plan's own final SOC must keep to (measured 0.0214; the largest deviations come where TC1
+    // or the SOC guard overrule the schedule).
+    let window = hev_data::VehicleData::default_data().unwrap().pcs.final_soc_tolerance.value;
+    assert!(pcs.plan_deviation < window, "SOC left the plan by {}", pcs.plan_deviation);
     // Same fixed style, same start: fuel clearly below the driveability controller alone.
     assert!(pcs.totals.fuel_mass < 0.9 * s1.totals.fuel_mass, "{} vs {}", pcs.totals.fuel_mass, s1.totals.fuel_mass);
 }
@@ -193,6 +194,7 @@ fn with_a_start_penalty_the_ice_starts_less_often_than_in_strategy_0() {
     let initial = long_trip(0, ECO);
     let _ = std::fs::remove_dir_all(&dir);
     let starts = (penalised.totals.ice_starts, plain.totals.ice_starts, initial.totals.ice_starts);
+    // Measured 11 vs 22 vs 17.
     assert!(10 * starts.0 <= 6 * starts.1, "penalised vs plain: {starts:?}");
     assert!(starts.0 < starts.2, "penalised vs strategy 0: {starts:?}");
     // ... for no more fuel (within 1 %), the same final SOC.

@@ -70,6 +70,21 @@ impl EngineSpeedLine for EcvtOptimal {
     }
 }
 
+/// The largest ICE torque in [0, `t_max`] (to 40 halvings) for which `too_much` is false,
+/// `too_much` being monotone in the torque (the battery's charge limit crossed).
+fn largest_torque_below(t_max: f64, too_much: impl Fn(f64) -> bool) -> f64 {
+    let (mut lo, mut hi) = (0.0, t_max);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if too_much(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    lo
+}
+
 /// The driveability controller's engine-speed relation ω_ICE = f(v, style) (thesis §3.3.2,
 /// Fig. 3.42; [`hev_controller::engine_speed::EngineSpeed`], the same lines the HCU runs in
 /// strategies 1 and 2), whatever the requested power: the PCS plans with the speeds the
@@ -501,17 +516,8 @@ impl QuasistaticModel {
         let p_bat = s.p_em + self.aux - p_eg;
         if p_bat < self.p_charge_max {
             let p_eg_max = s.p_em + self.aux - self.p_charge_max;
-            // Generator power is monotone in the ICE torque: bisection on [0, t_line].
-            let (mut lo, mut hi) = (0.0, t_ice);
-            for _ in 0..40 {
-                let mid = 0.5 * (lo + hi);
-                if eg_power(mid) > p_eg_max {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            t_ice = lo;
+            // Generator power is monotone in the ICE torque.
+            t_ice = largest_torque_below(t_ice, |t| eg_power(t) > p_eg_max);
             p_eg = eg_power(t_ice);
         }
         s.t_ice = t_ice;
@@ -536,17 +542,8 @@ impl QuasistaticModel {
         };
         let mut t_ice = t_line.min(cap);
         if p_bat(t_ice) < self.p_charge_max {
-            // Battery power falls monotonically with the ICE torque: bisection on [0, t].
-            let (mut lo, mut hi) = (0.0, t_ice);
-            for _ in 0..40 {
-                let mid = 0.5 * (lo + hi);
-                if p_bat(mid) < self.p_charge_max {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            t_ice = lo;
+            // Battery power falls monotonically with the ICE torque.
+            t_ice = largest_torque_below(t_ice, |t| p_bat(t) < self.p_charge_max);
         }
         s.t_ice = t_ice;
         s.p_eg = 0.0;

@@ -81,6 +81,7 @@ pub struct EcvtLine {
 
 /// Linear interpolation of `ys` over `xs` at `x`, held at the ends. `xs` must be
 /// non-decreasing; on a plateau (equal neighbours) the first point of the plateau is used.
+/// Binary search: the HCU looks the line up every step.
 fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     let n = xs.len().min(ys.len());
     if n == 0 {
@@ -89,13 +90,17 @@ fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     if x.is_nan() || x <= xs[0] {
         return ys[0];
     }
-    for i in 0..n - 1 {
-        let (a, b) = (xs[i], xs[i + 1]);
-        if x <= b && b > a {
-            return ys[i] + (x - a) / (b - a) * (ys[i + 1] - ys[i]);
-        }
+    if x >= xs[n - 1] {
+        return ys[n - 1];
     }
-    ys[n - 1]
+    // First point at or beyond x; its predecessor lies below x, so the segment is not flat.
+    let i = xs[..n].partition_point(|&a| a < x).clamp(1, n - 1);
+    let (a, b) = (xs[i - 1], xs[i]);
+    if b > a {
+        ys[i - 1] + (x - a) / (b - a) * (ys[i] - ys[i - 1])
+    } else {
+        ys[i]
+    }
 }
 
 impl EcvtLine {
