@@ -5,7 +5,7 @@
 //! controller sees the plant's new outputs).
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::connections::{self, Connection, Side};
 use crate::fmi2::Instance;
@@ -58,6 +58,25 @@ pub struct Config {
     /// Measure the wall time of plant, controller and exchange separately (costs a few
     /// clock reads per step; for benchmarks).
     pub profile: bool,
+}
+
+impl Config {
+    /// A run of `hev_vehicle.fmu` and `hev_hcu.fmu` in `fmu_dir` with `settings`: the built-in
+    /// connection list, 1 ms steps in Jacobi order, a results row every 0.1 s, no debug
+    /// logging, no profiling (change the fields for anything else).
+    pub fn new(fmu_dir: &Path, settings: Vec<Setting>) -> Config {
+        Config {
+            plant_fmu: fmu_dir.join("hev_vehicle.fmu"),
+            hcu_fmu: fmu_dir.join("hev_hcu.fmu"),
+            connections: connections::DEFAULT_CONNECTIONS.to_owned(),
+            step: 1e-3,
+            output_interval: 0.1,
+            order: Order::Jacobi,
+            settings,
+            logging: false,
+            profile: false,
+        }
+    }
 }
 
 /// Per-step accumulations for the summary.

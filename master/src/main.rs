@@ -285,15 +285,13 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
         None => hevsim::connections::DEFAULT_CONNECTIONS.to_owned(),
     };
     let config = Config {
-        plant_fmu: fmu_dir.join("hev_vehicle.fmu"),
-        hcu_fmu: fmu_dir.join("hev_hcu.fmu"),
         connections,
         step: args.step,
         output_interval: args.output_interval,
         order: if args.order == StepOrder::Jacobi { Order::Jacobi } else { Order::GaussSeidel },
-        settings: settings(args, cycle_path.as_deref())?,
         logging: args.debug_logging,
         profile,
+        ..Config::new(&fmu_dir, settings(args, cycle_path.as_deref())?)
     };
     for fmu in [&config.plant_fmu, &config.hcu_fmu] {
         if !fmu.is_file() {

@@ -24,7 +24,7 @@ use std::sync::Mutex;
 
 use hev_cycle::Cycle;
 
-use crate::cosim::{CoSimulation, Config, Order, Setting, Stimulus};
+use crate::cosim::{CoSimulation, Config, Setting, Stimulus};
 use crate::cycle::CycleStimulus;
 use crate::manoeuvre::Manoeuvre;
 use crate::plot::{Figure, Panel, Series};
@@ -314,17 +314,8 @@ fn run_job(job: &Job, options: &StudyOptions, fuel: FuelData) -> Result<RunResul
     };
     let mut settings = layout_settings(&job.layout, &job.drive)?;
     settings.extend(job.extra.iter().cloned());
-    let config = Config {
-        plant_fmu: options.fmu_dir.join("hev_vehicle.fmu"),
-        hcu_fmu: options.fmu_dir.join("hev_hcu.fmu"),
-        connections: crate::connections::DEFAULT_CONNECTIONS.to_owned(),
-        step: options.step,
-        output_interval: job.output_interval,
-        order: Order::Jacobi,
-        settings,
-        logging: false,
-        profile: false,
-    };
+    let config =
+        Config { step: options.step, output_interval: job.output_interval, ..Config::new(&options.fmu_dir, settings) };
     let stop = stimulus.duration();
     let first = stimulus.at(0.0);
     let mut sim = CoSimulation::new(config, stop, first).map_err(|e| format!("run {}: {e}", job.name))?;

@@ -7,7 +7,7 @@
 
 use std::path::PathBuf;
 
-use hevsim::cosim::{CoSimulation, Config, Order, Setting, Stimulus, Totals};
+use hevsim::cosim::{CoSimulation, Config, Setting, Stimulus, Totals};
 use hevsim::cycle::CycleStimulus;
 
 /// Thesis Table 3.1.
@@ -29,23 +29,14 @@ fn run(cycle: &str, soc_init: f64) -> Totals {
 fn run_with(cycle: &str, soc_init: f64, extra: &[Setting]) -> Totals {
     let fmu = root().join("target").join("fmu");
     assert!(fmu.join("hev_vehicle.fmu").is_file(), "run scripts/build-fmus first");
-    let config = Config {
-        plant_fmu: fmu.join("hev_vehicle.fmu"),
-        hcu_fmu: fmu.join("hev_hcu.fmu"),
-        connections: hevsim::connections::DEFAULT_CONNECTIONS.to_owned(),
-        step: 1e-3,
-        output_interval: 10.0,
-        order: Order::Jacobi,
-        settings: vec![
-            Setting { name: "hcu.strategy".into(), value: "0".into() },
-            Setting { name: "soc_init".into(), value: soc_init.to_string() },
-        ]
-        .into_iter()
-        .chain(extra.iter().cloned())
-        .collect(),
-        logging: false,
-        profile: false,
-    };
+    let settings = vec![
+        Setting { name: "hcu.strategy".into(), value: "0".into() },
+        Setting { name: "soc_init".into(), value: soc_init.to_string() },
+    ]
+    .into_iter()
+    .chain(extra.iter().cloned())
+    .collect();
+    let config = Config { output_interval: 10.0, ..Config::new(&fmu, settings) };
     let mut stimulus = CycleStimulus::from_file(&root().join("cycles").join(format!("{cycle}.csv"))).unwrap();
     let stop = stimulus.duration();
     let mut sim = CoSimulation::new(config, stop, stimulus.at(0.0)).unwrap();

@@ -16,17 +16,7 @@ fn root() -> PathBuf {
 fn config(order: Order) -> Config {
     let fmu = root().join("target").join("fmu");
     assert!(fmu.join("hev_vehicle.fmu").is_file(), "run scripts/build-fmus first: {} has no FMUs", fmu.display());
-    Config {
-        plant_fmu: fmu.join("hev_vehicle.fmu"),
-        hcu_fmu: fmu.join("hev_hcu.fmu"),
-        connections: hevsim::connections::DEFAULT_CONNECTIONS.to_owned(),
-        step: 1e-3,
-        output_interval: 0.1,
-        order,
-        settings: vec![Setting { name: "soc_init".into(), value: "0.8".into() }],
-        logging: false,
-        profile: false,
-    }
+    Config { order, ..Config::new(&fmu, vec![Setting { name: "soc_init".into(), value: "0.8".into() }]) }
 }
 
 fn wltc() -> CycleStimulus {

@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use hevsim::cosim::{CoSimulation, Config, Order, Setting, Stimulus};
+use hevsim::cosim::{CoSimulation, Config, Setting, Stimulus};
 use hevsim::manoeuvre::Manoeuvre;
 
 /// Every 10 ms of a manoeuvre: the columns the tests use.
@@ -43,17 +43,7 @@ fn run(name: &str, strategy: i32, style: Option<f64>) -> Vec<Sample> {
         settings.push(Setting { name: "hcu.style_mode".into(), value: "1".into() });
         settings.push(Setting { name: "hcu.style_fixed".into(), value: s.to_string() });
     }
-    let config = Config {
-        plant_fmu: fmu.join("hev_vehicle.fmu"),
-        hcu_fmu: fmu.join("hev_hcu.fmu"),
-        connections: hevsim::connections::DEFAULT_CONNECTIONS.to_owned(),
-        step: 1e-3,
-        output_interval: 0.01,
-        order: Order::Jacobi,
-        settings,
-        logging: false,
-        profile: false,
-    };
+    let config = Config { output_interval: 0.01, ..Config::new(&fmu, settings) };
     let mut m = Manoeuvre::named(name).unwrap();
     let stop = m.duration();
     let mut sim = CoSimulation::new(config, stop, m.at(0.0)).unwrap();

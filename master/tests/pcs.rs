@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use hevsim::cosim::{CoSimulation, Config, Order, Setting, Stimulus, Totals};
+use hevsim::cosim::{CoSimulation, Config, Setting, Stimulus, Totals};
 use hevsim::cycle::CycleStimulus;
 
 const SOC_INIT: f64 = 0.9;
@@ -54,17 +54,7 @@ fn run(cycle: &str, strategy: i32, style: f64, extra: &[Setting]) -> Run {
         settings.push(Setting { name: "hcu.pcs_soc_grid".into(), value: PCS_GRID.to_string() });
     }
     settings.extend(extra.iter().cloned());
-    let config = Config {
-        plant_fmu: fmu.join("hev_vehicle.fmu"),
-        hcu_fmu: fmu.join("hev_hcu.fmu"),
-        connections: hevsim::connections::DEFAULT_CONNECTIONS.to_owned(),
-        step: 1e-3,
-        output_interval: 0.1,
-        order: Order::Jacobi,
-        settings,
-        logging: false,
-        profile: false,
-    };
+    let config = Config::new(&fmu, settings);
     let mut stimulus = CycleStimulus::from_file(&path).unwrap();
     let stop = stimulus.duration();
     let mut sim = CoSimulation::new(config, stop, stimulus.at(0.0)).unwrap();
@@ -214,20 +204,11 @@ fn one_wltc_from_a_full_battery_stays_electric() {
 #[test]
 fn strategy_2_without_a_cycle_fails_at_initialisation_with_the_reason() {
     let fmu = root().join("target").join("fmu");
-    let config = Config {
-        plant_fmu: fmu.join("hev_vehicle.fmu"),
-        hcu_fmu: fmu.join("hev_hcu.fmu"),
-        connections: hevsim::connections::DEFAULT_CONNECTIONS.to_owned(),
-        step: 1e-3,
-        output_interval: 1.0,
-        order: Order::Jacobi,
-        settings: vec![
-            Setting { name: "hcu.strategy".into(), value: "2".into() },
-            Setting { name: "hcu.pcs_cycle_file".into(), value: "/nonexistent/cycle.csv".into() },
-        ],
-        logging: false,
-        profile: false,
-    };
+    let settings = vec![
+        Setting { name: "hcu.strategy".into(), value: "2".into() },
+        Setting { name: "hcu.pcs_cycle_file".into(), value: "/nonexistent/cycle.csv".into() },
+    ];
+    let config = Config { output_interval: 1.0, ..Config::new(&fmu, settings) };
     let mut stimulus = CycleStimulus::from_file(&cycle_path("wltc_3b")).unwrap();
     let e = CoSimulation::new(config, 10.0, stimulus.at(0.0)).err().expect("initialisation fails");
     assert!(e.contains("pcs_cycle_file") && e.contains("/nonexistent/cycle.csv"), "{e}");
