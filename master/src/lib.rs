@@ -9,7 +9,8 @@
 //! - [`manoeuvre`]: the thesis's open-loop manoeuvres;
 //! - [`summary`]: `summary.json` and the printed table;
 //! - [`study`]: `hevsim study`, the thesis's result chapter as figures and a report;
-//! - [`plot`]: the study's small SVG line-plot writer.
+//! - [`plot`]: the study's small SVG line-plot writer;
+//! - [`ssp`]: the coupled system as an SSP 1.0 package (writer and reader).
 
 pub mod connections;
 pub mod cosim;
@@ -18,5 +19,6 @@ pub mod fmi2;
 pub mod manoeuvre;
 pub mod model_description;
 pub mod plot;
+pub mod ssp;
 pub mod study;
 pub mod summary;

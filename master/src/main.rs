@@ -76,6 +76,14 @@ struct RunArgs {
     /// Turn on the FMUs' debug logging (messages are reported with errors).
     #[arg(long)]
     debug_logging: bool,
+    /// Run the system of an SSP package (target/fmu/hev_system.ssp): its FMUs, connections
+    /// and parameter sets replace --fmu-dir, --connections, --strategy and --style.
+    #[arg(long, conflicts_with = "manoeuvre")]
+    ssp: Option<PathBuf>,
+    /// Parameter set of the SSP package, applied after the ones its SSD binds: initial, eco,
+    /// normal, sporty, auto, pcs.
+    #[arg(long, requires = "ssp")]
+    parameter_set: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -248,6 +256,13 @@ fn settings(args: &RunArgs, cycle: Option<&std::path::Path>) -> Result<Vec<Setti
     if cycle.is_none() {
         out.push(Setting { name: "plant.driver_mode".into(), value: "1".into() });
     }
+    out.extend(set_values(args)?);
+    Ok(out)
+}
+
+/// The `--set NAME=VALUE` settings of a run.
+fn set_values(args: &RunArgs) -> Result<Vec<Setting>, String> {
+    let mut out = Vec::new();
     for s in &args.set {
         let (name, value) = s.split_once('=').ok_or_else(|| format!("--set {s}: expected NAME=VALUE"))?;
         out.push(Setting { name: name.trim().to_owned(), value: value.trim().to_owned() });
@@ -284,6 +299,10 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
         Some(p) => std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,
         None => hevsim::connections::DEFAULT_CONNECTIONS.to_owned(),
     };
+    let ssp = match &args.ssp {
+        Some(p) => Some(hevsim::ssp::read::Package::open(p, args.parameter_set.as_deref())?),
+        None => None,
+    };
     let config = Config {
         connections,
         step: args.step,
@@ -292,6 +311,11 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
         logging: args.debug_logging,
         profile,
         ..Config::new(&fmu_dir, settings(args, cycle_path.as_deref())?)
+    };
+    let config = match &ssp {
+        // The package's parameters, then --set.
+        Some(package) => package.configure(config, set_values(args)?),
+        None => config,
     };
     for fmu in [&config.plant_fmu, &config.hcu_fmu] {
         if !fmu.is_file() {
@@ -324,8 +348,12 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
     let totals = sim.run(stimulus.as_mut(), stop, &mut results, &mut progress)?;
     results.flush().map_err(|e| format!("{}: {e}", results_path.display()))?;
     let wall = started.elapsed().as_secs_f64();
-    let style = format!("{:?}", args.style).to_lowercase();
-    let summary = Summary::new(&label, args.strategy, &style, args.step, &totals, fuel_data()?, wall);
+    let mut style = format!("{:?}", args.style).to_lowercase();
+    let mut strategy = args.strategy;
+    if let Some(package) = &ssp {
+        (style, strategy) = (package.parameter_set.clone(), package.strategy());
+    }
+    let summary = Summary::new(&label, strategy, &style, args.step, &totals, fuel_data()?, wall);
     let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
     let summary_path = out.join("summary.json");
     std::fs::write(&summary_path, json + "\n").map_err(|e| format!("{}: {e}", summary_path.display()))?;

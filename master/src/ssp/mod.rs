@@ -1,0 +1,166 @@
+//! The coupled system as an SSP 1.0 package (System Structure and Parameterization,
+//! Modelica Association, 2019): `hev_system.ssp` holds `SystemStructure.ssd` (both FMUs as
+//! components, the connections of `data/connections.txt`, the cycle inputs as system
+//! connectors, units, a default experiment) and one SSV parameter set per controller layout
+//! plus the shipped vehicle data, all under `resources/`.
+//!
+//! - [`write`]: builds the package from the two FMUs and the connection list (`hev-ssp`,
+//!   run by `scripts/build-fmus`); same inputs, same bytes;
+//! - [`read`]: opens a package for `hevsim run --ssp FILE [--parameter-set NAME]`,
+//!   validating every component, connection and parameter against the FMUs' descriptions.
+//!
+//! Parameter names in the SSV files are qualified by the component (`hcu.strategy`,
+//! `plant.soc_init`): the sets are bound to the system (SSP 1.0 §5.3.x, parameter bindings of
+//! a system address the connectors of its elements as `element.connector`).
+
+use std::path::Path;
+
+pub mod read;
+pub mod write;
+
+/// The package file `scripts/build-fmus` writes to `target/fmu/`.
+pub const PACKAGE_FILE: &str = "hev_system.ssp";
+/// The system structure description at the package root (SSP 1.0 §4).
+pub const SSD_FILE: &str = "SystemStructure.ssd";
+/// Name of the system in the SSD.
+pub const SYSTEM_NAME: &str = "hev_system";
+/// The parameter set of the shipped vehicle data (bound before the layout).
+pub const VEHICLE_SET: &str = "vehicle";
+/// The layout the SSD binds by default.
+pub const DEFAULT_LAYOUT: &str = "initial";
+/// The drive cycle the PCS layout plans over, shipped in the package.
+pub const PCS_CYCLE: &str = "resources/wltc_3b.csv";
+
+pub const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
+pub const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
+pub const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+/// Namespace of libcosim's (Open Simulation Platform) step-size annotation.
+pub const NS_OSP: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
+
+/// The system inputs, each fed from the drive cycle into one FMU input: (system connector,
+/// component name, FMU input). The master's stimulus writes exactly these.
+pub const SYSTEM_INPUTS: &[(&str, &str, &str)] =
+    &[("v_cycle", "plant", "v_cycle"), ("grade", "plant", "grade"), ("v_limit", "hcu", "v_limit")];
+
+/// System outputs the package exposes (for tools that record only system connectors, such
+/// as fmu-manipulation-toolbox's container): (system connector, component, FMU output).
+pub const SYSTEM_OUTPUTS: &[(&str, &str, &str)] = &[
+    ("v_veh", "plant", "v_veh"),
+    ("soc", "plant", "soc"),
+    ("fuel_mass", "plant", "fuel_mass"),
+    ("distance", "plant", "distance"),
+];
+
+/// A controller layout: the thesis's initial rule-based strategy, the driveability
+/// controller with a fixed or classified driving style, or the predictive charging strategy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Layout {
+    /// Parameter-set name (and file stem of `resources/<name>.ssv`).
+    pub name: &'static str,
+    pub description: &'static str,
+    /// `hcu.strategy`: 0 initial layout, 1 driveability, 2 with PCS.
+    pub strategy: i32,
+    /// Fixed driving style 0 eco .. 1 sporty (`hcu.style_mode` 1), or `None`: the classifier
+    /// decides (`style_mode` 0).
+    pub style: Option<f64>,
+}
+
+/// Every layout, one SSV parameter set each (the same mapping as `hevsim run --strategy N
+/// --style S`).
+pub const LAYOUTS: &[Layout] = &[
+    Layout { name: "initial", description: "Initial rule-based layout (strategy 0)", strategy: 0, style: None },
+    Layout { name: "eco", description: "Driveability controller, eco style", strategy: 1, style: Some(0.0) },
+    Layout { name: "normal", description: "Driveability controller, normal style", strategy: 1, style: Some(0.5) },
+    Layout { name: "sporty", description: "Driveability controller, sporty style", strategy: 1, style: Some(1.0) },
+    Layout {
+        name: "auto",
+        description: "Driveability controller, style from the classifier",
+        strategy: 1,
+        style: None,
+    },
+    Layout {
+        name: "pcs",
+        description: "Driveability controller with the predictive charging strategy over WLTC class 3b",
+        strategy: 2,
+        style: None,
+    },
+];
+
+/// A typed parameter value (SSV 1.0 `ssv:Real` … `ssv:String`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+impl Value {
+    /// The SSV element name of the type.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            Value::Real(_) => "Real",
+            Value::Integer(_) => "Integer",
+            Value::Boolean(_) => "Boolean",
+            Value::String(_) => "String",
+        }
+    }
+
+    /// The value as the `value` attribute writes it (reals round-trip exactly).
+    pub fn text(&self) -> String {
+        match self {
+            Value::Real(x) => format!("{x:?}"),
+            Value::Integer(i) => i.to_string(),
+            Value::Boolean(b) => b.to_string(),
+            Value::String(s) => s.clone(),
+        }
+    }
+}
+
+/// One named parameter set: `(component.variable, value, unit)` in file order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParameterSet {
+    pub name: String,
+    pub parameters: Vec<(String, Value, Option<String>)>,
+}
+
+impl Layout {
+    /// The layout's parameter set. `pcs_cycle_file` names the package's WLTC file
+    /// (relative to the package root; `hevsim run --ssp` makes it absolute).
+    pub fn parameter_set(&self) -> ParameterSet {
+        let mut p = vec![
+            ("hcu.strategy".to_owned(), Value::Integer(self.strategy), None),
+            ("hcu.style_mode".to_owned(), Value::Integer(i32::from(self.style.is_some())), None),
+            ("hcu.style_fixed".to_owned(), Value::Real(self.style.unwrap_or(0.5)), Some("1".to_owned())),
+        ];
+        if self.strategy == 2 {
+            p.push(("hcu.pcs_cycle_file".to_owned(), Value::String(PCS_CYCLE.to_owned()), None));
+        }
+        ParameterSet { name: self.name.to_owned(), parameters: p }
+    }
+}
+
+/// The layout called `name`.
+pub fn layout(name: &str) -> Option<&'static Layout> {
+    LAYOUTS.iter().find(|l| l.name == name)
+}
+
+/// Path of a parameter set's SSV file inside the package.
+pub fn ssv_path(set: &str) -> String {
+    format!("resources/{set}.ssv")
+}
+
+/// The model description inside an `.fmu` archive.
+pub fn fmu_description(path: &Path, bytes: &[u8]) -> Result<crate::model_description::ModelDescription, String> {
+    let mut zip = zip::ZipArchive::new(std::io::Cursor::new(bytes))
+        .map_err(|e| format!("{}: not a zip archive: {e}", path.display()))?;
+    let mut xml = String::new();
+    std::io::Read::read_to_string(
+        &mut zip
+            .by_name("modelDescription.xml")
+            .map_err(|e| format!("{}: no modelDescription.xml: {e}", path.display()))?,
+        &mut xml,
+    )
+    .map_err(|e| format!("{}: modelDescription.xml: {e}", path.display()))?;
+    crate::model_description::ModelDescription::parse(&xml, &format!("{}/modelDescription.xml", path.display()))
+}
