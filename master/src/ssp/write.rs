@@ -302,21 +302,21 @@ fn ssd_xml(components: &[Component; 2], links: &[Connection], sources: &Sources)
                     .with_attributes([("startTime", "0.0"), ("stopTime", stop.as_str())])
                     .write_inner_content(|w| {
                         // The communication step: SSP 1.0 has no attribute for it; libcosim
-                        // reads this annotation (type com.opensimulationplatform).
+                        // reads this annotation (type com.opensimulationplatform), and takes
+                        // every child of osp:Algorithm, attributes too, for an algorithm: the
+                        // namespace is declared on the annotation.
                         w.create_element("ssd:Annotations").write_inner_content(|w| {
                             w.create_element("ssc:Annotation")
-                                .with_attribute(("type", "com.opensimulationplatform"))
+                                .with_attributes([("type", "com.opensimulationplatform"), ("xmlns:osp", NS_OSP)])
                                 .write_inner_content(|w| {
-                                w.create_element("osp:Algorithm")
-                                    .with_attribute(("xmlns:osp", NS_OSP))
-                                    .write_inner_content(|w| {
+                                    w.create_element("osp:Algorithm").write_inner_content(|w| {
                                         w.create_element("osp:FixedStepAlgorithm")
                                             .with_attribute(("baseStepSize", step.as_str()))
                                             .write_empty()?;
                                         Ok(())
                                     })?;
-                                Ok(())
-                            })?;
+                                    Ok(())
+                                })?;
                             Ok(())
                         })?;
                         Ok(())
