@@ -40,8 +40,11 @@ fn package(out: &Path) {
     write_package(&sources, out).unwrap();
 }
 
+/// Archive entries: (name, bytes).
+type Entries = Vec<(String, Vec<u8>)>;
+
 /// The entries of a zip archive, in order.
-fn entries(path: &Path) -> Vec<(String, Vec<u8>)> {
+fn entries(path: &Path) -> Entries {
     let mut zip = zip::ZipArchive::new(std::fs::File::open(path).unwrap()).unwrap();
     (0..zip.len())
         .map(|i| {
@@ -54,7 +57,7 @@ fn entries(path: &Path) -> Vec<(String, Vec<u8>)> {
 }
 
 /// A copy of the package at `src` with `edit` applied to its entries.
-fn altered(src: &Path, out: &Path, edit: impl Fn(&mut Vec<(String, Vec<u8>)>)) {
+fn altered(src: &Path, out: &Path, edit: impl Fn(&mut Entries)) {
     let mut e = entries(src);
     edit(&mut e);
     let mut zip = zip::ZipWriter::new(std::fs::File::create(out).unwrap());
@@ -149,7 +152,7 @@ fn malformed_packages_are_errors_naming_the_file_and_the_element() {
     let dir = temp("malformed");
     let good = dir.join("good.ssp");
     package(&good);
-    let err = |name: &str, edit: &dyn Fn(&mut Vec<(String, Vec<u8>)>), set: Option<&str>| {
+    let err = |name: &str, edit: &dyn Fn(&mut Entries), set: Option<&str>| {
         let bad = dir.join(name);
         altered(&good, &bad, edit);
         let e = Package::open(&bad, set).unwrap_err();
