@@ -23,18 +23,19 @@ use crate::connections::Side;
 use crate::cosim::{Config, Setting};
 use crate::model_description::{ModelDescription, VarType};
 
-/// One XML element: qualified name, attributes, line, and the names of its ancestors.
+/// One XML element: qualified name, attributes (in document order), line, and the names of
+/// its ancestors.
 #[derive(Clone, Debug)]
 struct Element {
     name: String,
-    attrs: BTreeMap<String, String>,
+    attrs: Vec<(String, String)>,
     line: usize,
     parents: Vec<String>,
 }
 
 impl Element {
     fn get(&self, key: &str) -> Option<&str> {
-        self.attrs.get(key).map(String::as_str)
+        self.attrs.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
     }
 
     /// The element as written, for error messages: `line N: <ssd:Connection a="b" …>`.
@@ -71,14 +72,14 @@ fn elements(xml: &str, origin: &str) -> Result<Vec<Element>, String> {
             _ => continue,
         };
         let name = e.name().as_ref().to_owned();
-        let mut attrs = BTreeMap::new();
+        let mut attrs = Vec::new();
         for a in e.attributes() {
             let a = a.map_err(|err| format!("{origin}: line {}: bad attribute: {err}", line_at(pos)))?;
             let value = a
                 .normalized_value(quick_xml::XmlVersion::default())
                 .map_err(|err| format!("{origin}: line {}: bad attribute value: {err}", line_at(pos)))?
                 .into_owned();
-            attrs.insert(a.key.as_ref().to_owned(), value);
+            attrs.push((a.key.as_ref().to_owned(), value));
         }
         out.push(Element { name: name.clone(), attrs, line: line_at(pos), parents: stack.clone() });
         if !empty {
