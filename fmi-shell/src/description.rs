@@ -17,7 +17,7 @@ use crate::FmuInfo;
 /// Name of the tool written to `generationTool`.
 pub const GENERATION_TOOL: &str = concat!("fmi_shell ", env!("CARGO_PKG_VERSION"));
 
-fn format_start(start: Start) -> String {
+pub(crate) fn format_start(start: Start) -> String {
     match start {
         Start::Real(x) => format_real(x),
         Start::Integer(x) => x.to_string(),
@@ -49,14 +49,70 @@ pub fn initial_unknown_indices(table: &[Variable]) -> Vec<usize> {
         .collect()
 }
 
+/// The units of `table` and `extra`, sorted, each once.
+pub(crate) fn unit_names(table: &[Variable], extra: &[&'static str]) -> Vec<&'static str> {
+    let mut units: Vec<&'static str> = table.iter().filter_map(|v| v.unit).chain(extra.iter().copied()).collect();
+    units.sort_unstable();
+    units.dedup();
+    units
+}
+
+/// `<UnitDefinitions>` of `units` (the same element in FMI 2.0 and 3.0).
+pub(crate) fn write_units(w: &mut Writer<Vec<u8>>, units: &[&str]) -> std::io::Result<()> {
+    if units.is_empty() {
+        return Ok(());
+    }
+    w.create_element("UnitDefinitions").write_inner_content(|w| {
+        for name in units {
+            let Some(u) = crate::units::lookup(name) else { continue };
+            w.create_element("Unit").with_attribute(("name", u.name)).write_inner_content(|w| {
+                let mut base = w.create_element("BaseUnit");
+                for (attr, exp) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("A", u.a), ("K", u.k), ("rad", u.rad)] {
+                    if exp != 0 {
+                        base = base.with_attribute((attr, exp.to_string().as_str()));
+                    }
+                }
+                if u.offset != 0.0 {
+                    base = base.with_attribute(("offset", format_real(u.offset).as_str()));
+                }
+                base.write_empty()?;
+                Ok(())
+            })?;
+        }
+        Ok(())
+    })?;
+    Ok(())
+}
+
+/// `<LogCategories>` (the shell's categories) and `<DefaultExperiment>`, the same in FMI 2.0
+/// and 3.0.
+pub(crate) fn write_log_categories_and_experiment(
+    w: &mut Writer<Vec<u8>>,
+    (start, stop, step): (f64, f64, f64),
+) -> std::io::Result<()> {
+    w.create_element("LogCategories").write_inner_content(|w| {
+        for (name, description) in CATEGORIES {
+            w.create_element("Category")
+                .with_attributes([("name", *name), ("description", *description)])
+                .write_empty()?;
+        }
+        Ok(())
+    })?;
+    w.create_element("DefaultExperiment")
+        .with_attributes([
+            ("startTime", format_real(start).as_str()),
+            ("stopTime", format_real(stop).as_str()),
+            ("stepSize", format_real(step).as_str()),
+        ])
+        .write_empty()?;
+    Ok(())
+}
+
 fn write_xml(info: &FmuInfo, guid: &str) -> Result<String, quick_xml::Error> {
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
     w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
-    let (start, stop, step) = info.default_experiment;
     let table = info.variables;
-    let mut units: Vec<&str> = table.iter().filter_map(|v| v.unit).collect();
-    units.sort_unstable();
-    units.dedup();
+    let units = unit_names(table, &[]);
     w.create_element("fmiModelDescription")
         .with_attributes([
             ("fmiVersion", "2.0"),
@@ -86,44 +142,8 @@ fn write_xml(info: &FmuInfo, guid: &str) -> Result<String, quick_xml::Error> {
                     ("providesDirectionalDerivative", "false"),
                 ])
                 .write_empty()?;
-            if !units.is_empty() {
-                w.create_element("UnitDefinitions").write_inner_content(|w| {
-                    for name in &units {
-                        let Some(u) = crate::units::lookup(name) else { continue };
-                        w.create_element("Unit").with_attribute(("name", u.name)).write_inner_content(|w| {
-                            let mut base = w.create_element("BaseUnit");
-                            for (attr, exp) in
-                                [("kg", u.kg), ("m", u.m), ("s", u.s), ("A", u.a), ("K", u.k), ("rad", u.rad)]
-                            {
-                                if exp != 0 {
-                                    base = base.with_attribute((attr, exp.to_string().as_str()));
-                                }
-                            }
-                            if u.offset != 0.0 {
-                                base = base.with_attribute(("offset", format_real(u.offset).as_str()));
-                            }
-                            base.write_empty()?;
-                            Ok(())
-                        })?;
-                    }
-                    Ok(())
-                })?;
-            }
-            w.create_element("LogCategories").write_inner_content(|w| {
-                for (name, description) in CATEGORIES {
-                    w.create_element("Category")
-                        .with_attributes([("name", *name), ("description", *description)])
-                        .write_empty()?;
-                }
-                Ok(())
-            })?;
-            w.create_element("DefaultExperiment")
-                .with_attributes([
-                    ("startTime", format_real(start).as_str()),
-                    ("stopTime", format_real(stop).as_str()),
-                    ("stepSize", format_real(step).as_str()),
-                ])
-                .write_empty()?;
+            write_units(w, &units)?;
+            write_log_categories_and_experiment(w, info.default_experiment)?;
             w.create_element("ModelVariables").write_inner_content(|w| {
                 for (vr, v) in table.iter().enumerate() {
                     let vr = vr.to_string();
@@ -191,7 +211,7 @@ fn write_xml(info: &FmuInfo, guid: &str) -> Result<String, quick_xml::Error> {
 }
 
 /// A min/max bound written in the variable's type (Integer bounds without a fraction).
-fn bound(kind: Kind, x: f64) -> String {
+pub(crate) fn bound(kind: Kind, x: f64) -> String {
     match kind {
         Kind::Integer => format!("{}", x as i64),
         _ => format_real(x),

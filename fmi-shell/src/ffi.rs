@@ -18,14 +18,14 @@ pub type Fmi2Boolean = c_int;
 /// `fmi2Type` value of co-simulation.
 pub const FMI2_COSIMULATION: c_int = 1;
 
-const COMPONENT_MAGIC: u64 = 0x4845_5646_4d55_4331; // "HEVFMUC1"
+pub(crate) const COMPONENT_MAGIC: u64 = 0x4845_5646_4d55_4331; // "HEVFMUC1"
 
 /// What an `fmi2Component` points to.
 pub struct Component<M: Model> {
-    magic: u64,
+    pub(crate) magic: u64,
     pub instance: Instance<M>,
     /// FMU states handed out by this instance and not yet freed.
-    states: Vec<*mut FmuState<M>>,
+    pub(crate) states: Vec<*mut FmuState<M>>,
 }
 
 /// What an `fmi2FMUstate` points to. Only pointers in the owning component's list are
@@ -50,7 +50,7 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 ///
 /// # Safety
 /// `c` must be null or a pointer returned by `instantiate::<M>` and not yet freed.
-unsafe fn component<'a, M: Model>(c: *mut c_void) -> Option<&'a mut Component<M>> {
+pub(crate) unsafe fn component<'a, M: Model>(c: *mut c_void) -> Option<&'a mut Component<M>> {
     let c = c.cast::<Component<M>>();
     // SAFETY: the caller guarantees c is null or a live component of this FMU.
     let comp = unsafe { c.as_mut()? };
@@ -61,7 +61,11 @@ unsafe fn component<'a, M: Model>(c: *mut c_void) -> Option<&'a mut Component<M>
 ///
 /// # Safety
 /// As for [`component`].
-unsafe fn with<M: Model>(c: *mut c_void, function: &str, body: impl FnOnce(&mut Component<M>) -> Status) -> c_int {
+pub(crate) unsafe fn with<M: Model>(
+    c: *mut c_void,
+    function: &str,
+    body: impl FnOnce(&mut Component<M>) -> Status,
+) -> c_int {
     // SAFETY: forwarded contract of this function.
     let Some(comp) = (unsafe { component::<M>(c) }) else {
         return Status::Error as c_int;
@@ -85,7 +89,7 @@ unsafe fn with<M: Model>(c: *mut c_void, function: &str, body: impl FnOnce(&mut 
 ///
 /// # Safety
 /// If non-null, `p` must point to `n` readable elements.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if p.is_null() {
@@ -100,7 +104,7 @@ unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
 ///
 /// # Safety
 /// If non-null, `p` must point to `n` writable elements.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if p.is_null() {
@@ -115,7 +119,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
 ///
 /// # Safety
 /// If non-null, `p` must be a NUL-terminated string.
-unsafe fn text<'a>(p: *const c_char) -> Result<&'a str, &'static str> {
+pub(crate) unsafe fn text<'a>(p: *const c_char) -> Result<&'a str, &'static str> {
     if p.is_null() {
         return Err("is NULL");
     }
@@ -123,7 +127,7 @@ unsafe fn text<'a>(p: *const c_char) -> Result<&'a str, &'static str> {
     unsafe { CStr::from_ptr(p) }.to_str().map_err(|_| "is not UTF-8")
 }
 
-fn null_argument(inst: &Instance<impl Model>, function: &str, argument: &str) -> Status {
+pub(crate) fn null_argument(inst: &Instance<impl Model>, function: &str, argument: &str) -> Status {
     inst.logger().error(&format!("{function}: argument '{argument}' is NULL"));
     Status::Error
 }

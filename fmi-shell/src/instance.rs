@@ -166,6 +166,24 @@ pub struct Instance<M: Model> {
 impl<M: Model> Instance<M> {
     /// `fmi2Instantiate` after the FFI checks: checks the GUID and the resource location.
     pub fn new(instance_name: &str, guid: &str, resource_location: Option<&str>, log: Logger) -> Option<Self> {
+        let resources = match resource_location {
+            None | Some("") => Err("fmi2Instantiate was given no resource location".to_owned()),
+            Some(uri) => crate::uri::file_uri_to_path(uri).map_err(|e| {
+                log.warning(&format!("{e}; the FMU can only run with parameters that need no resources"));
+                e.to_string()
+            }),
+        };
+        Self::with_resources(instance_name, guid, resources, log)
+    }
+
+    /// Instantiation after the resource location was resolved (to the folder, or to why there
+    /// is none): checks the instance name and the GUID (FMI 3.0: the instantiation token).
+    pub fn with_resources(
+        instance_name: &str,
+        guid: &str,
+        resources: Result<PathBuf, String>,
+        log: Logger,
+    ) -> Option<Self> {
         if instance_name.is_empty() {
             log.error("fmi2Instantiate: instanceName is empty");
             return None;
@@ -178,15 +196,9 @@ impl<M: Model> Instance<M> {
             ));
             return None;
         }
-        let (resource_dir, resource_problem) = match resource_location {
-            None | Some("") => (None, Some("fmi2Instantiate was given no resource location".to_owned())),
-            Some(uri) => match crate::uri::file_uri_to_path(uri) {
-                Ok(path) => (Some(path), None),
-                Err(e) => {
-                    log.warning(&format!("{e}; the FMU can only run with parameters that need no resources"));
-                    (None, Some(e.to_string()))
-                }
-            },
+        let (resource_dir, resource_problem) = match resources {
+            Ok(path) => (Some(path), None),
+            Err(problem) => (None, Some(problem)),
         };
         let table = M::INFO.variables;
         let slots = slots(table);

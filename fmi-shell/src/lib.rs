@@ -11,9 +11,13 @@
 //! Layering, as in the Modelica Reference-FMUs: [`ffi`] is the thin C layer (null checks,
 //! string conversion, `catch_unwind`); [`instance::Instance`] is the safe state machine that
 //! unit tests drive directly; the model knows nothing of FMI.
+//!
+//! The same model is also served as FMI 3.0 co-simulation ([`fmi3`], `export_fmi3!`): the
+//! same instance, variable table and FMU states behind the `fmi3…` C API.
 
 pub mod description;
 pub mod ffi;
+pub mod fmi3;
 pub mod instance;
 pub mod logger;
 pub mod package;

@@ -59,10 +59,18 @@ pub const CATEGORIES: &[(&str, &str)] = &[
     ("logAll", "Every message, including each function call"),
 ];
 
+/// `fmi3LogMessageCallback` (FMI 3.0 §2.3.1): not variadic, no instance name.
+pub type Fmi3LogMessage =
+    unsafe extern "C" fn(environment: *mut c_void, status: i32, category: *const c_char, message: *const c_char);
+
 /// Where the messages go.
 enum Sink {
     /// The importer's callback.
     Callback { logger: CallbackLogger, environment: *mut c_void },
+    /// The FMI 3.0 importer's callback.
+    Fmi3 { logger: Fmi3LogMessage, environment: *mut c_void },
+    /// Nowhere: an FMI 3.0 importer that passed no `logMessage` callback.
+    Discard,
     /// Kept in memory: for unit tests and for use of a model without an FMI importer.
     Memory(RefCell<Vec<LogRecord>>),
 }
@@ -80,6 +88,8 @@ pub struct Logger {
     sink: Sink,
     instance_name: CString,
     enabled: [bool; 4],
+    /// Messages name the FMI 3.0 functions and types ([`crate::fmi3::names`]).
+    fmi3_names: bool,
 }
 
 impl Logger {
@@ -94,7 +104,30 @@ impl Logger {
             sink: Sink::Callback { logger, environment },
             instance_name: c_string(instance_name),
             enabled: [logging_on; 4],
+            fmi3_names: false,
         }
+    }
+
+    /// A logger calling an FMI 3.0 importer's `logMessage` (none: messages are dropped).
+    /// Messages name the FMI 3.0 functions and types.
+    pub fn from_fmi3_callback(
+        logger: Option<Fmi3LogMessage>,
+        environment: *mut c_void,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Self {
+        Logger {
+            sink: logger.map_or(Sink::Discard, |logger| Sink::Fmi3 { logger, environment }),
+            instance_name: c_string(instance_name),
+            enabled: [logging_on; 4],
+            fmi3_names: true,
+        }
+    }
+
+    /// This logger, its messages naming the FMI 3.0 functions and types.
+    pub fn with_fmi3_names(mut self) -> Self {
+        self.fmi3_names = true;
+        self
     }
 
     /// A logger keeping its messages in memory (see [`Logger::records`]).
@@ -103,6 +136,7 @@ impl Logger {
             sink: Sink::Memory(RefCell::new(Vec::new())),
             instance_name: c_string(instance_name),
             enabled: [logging_on; 4],
+            fmi3_names: false,
         }
     }
 
@@ -110,7 +144,7 @@ impl Logger {
     pub fn records(&self) -> Vec<LogRecord> {
         match &self.sink {
             Sink::Memory(records) => records.borrow().clone(),
-            Sink::Callback { .. } => Vec::new(),
+            Sink::Callback { .. } | Sink::Fmi3 { .. } | Sink::Discard => Vec::new(),
         }
     }
 
@@ -146,6 +180,13 @@ impl Logger {
             return;
         }
         let name = CATEGORIES[category as usize].0;
+        let translated;
+        let message = if self.fmi3_names {
+            translated = crate::fmi3::names::fmi3_message(message);
+            translated.as_str()
+        } else {
+            message
+        };
         match &self.sink {
             Sink::Callback { logger, environment } => {
                 let category = c_string(name);
@@ -164,6 +205,14 @@ impl Logger {
                     );
                 }
             }
+            Sink::Fmi3 { logger, environment } => {
+                let category = c_string(name);
+                let message = c_string(message);
+                // SAFETY: `logger` is the non-null function pointer the importer gave to
+                // fmi3InstantiateCoSimulation; both strings are valid and outlive the call.
+                unsafe { logger(*environment, status as i32, category.as_ptr(), message.as_ptr()) };
+            }
+            Sink::Discard => {}
             Sink::Memory(records) => {
                 records.borrow_mut().push(LogRecord { status, category: name, message: message.to_owned() })
             }

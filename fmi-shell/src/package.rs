@@ -40,7 +40,12 @@ pub fn entries(info: &FmuInfo, binary: &Path, workspace_root: &Path) -> Result<V
 
 /// Writes the FMU archive to `out`.
 pub fn write_fmu(info: &FmuInfo, binary: &Path, workspace_root: &Path, out: &Path) -> Result<(), String> {
-    let entries = entries(info, binary, workspace_root)?;
+    write_archive(entries(info, binary, workspace_root)?, out)
+}
+
+/// Writes `entries` (name, bytes) in their order to the zip archive `out`, with a fixed
+/// timestamp and fixed permissions (755 for binaries, 644 otherwise).
+pub fn write_archive(entries: Vec<(String, Vec<u8>)>, out: &Path) -> Result<(), String> {
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     }
@@ -61,15 +66,20 @@ pub fn write_fmu(info: &FmuInfo, binary: &Path, workspace_root: &Path, out: &Pat
 
 /// The command-line tool each FMU crate ships as `<id>-fmu`:
 ///
-/// - `describe DIR`: writes `DIR/<id>.xml`, the modelDescription.xml committed in the repo;
+/// - `describe DIR`: writes `DIR/<id>.xml` and `DIR/fmi3/<id>.xml`, the FMI 2.0 and 3.0
+///   modelDescription.xml committed in the repo;
 /// - `package BINARY OUT.fmu [ROOT]`: writes the FMU archive (resources relative to ROOT,
 ///   default: the current folder);
+/// - `package3 BINARY OUT.fmu ROOT`: the same as an FMI 3.0 FMU ([`crate::fmi3::package`]);
 /// - `check`: checks the variable table and prints the GUID.
 pub fn tool_main(info: &FmuInfo) -> std::process::ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let result = match args.as_slice() {
         ["describe", dir] => describe(info, Path::new(dir)),
+        ["package3", binary, out, root] => {
+            crate::fmi3::package::write_fmu(info, Path::new(binary), Path::new(root), Path::new(out))
+        }
         ["package", binary, out] => write_fmu(info, Path::new(binary), Path::new("."), Path::new(out)),
         ["package", binary, out, root] => write_fmu(info, Path::new(binary), Path::new(root), Path::new(out)),
         ["check"] => {
@@ -87,7 +97,7 @@ pub fn tool_main(info: &FmuInfo) -> std::process::ExitCode {
             }
         }
         _ => Err(format!(
-            "usage: {id}-fmu describe DIR | package BINARY OUT.fmu [ROOT] | check",
+            "usage: {id}-fmu describe DIR | package BINARY OUT.fmu [ROOT] | package3 BINARY OUT.fmu ROOT | check",
             id = info.model_identifier
         )),
     };
@@ -101,10 +111,16 @@ pub fn tool_main(info: &FmuInfo) -> std::process::ExitCode {
 }
 
 fn describe(info: &FmuInfo, dir: &Path) -> Result<(), String> {
+    write_description(dir, info.model_identifier, &description::model_description(info)?)?;
+    write_description(&dir.join("fmi3"), info.model_identifier, &crate::fmi3::description::model_description(info)?)
+}
+
+/// Writes `xml` to `DIR/<id>.xml`.
+fn write_description(dir: &Path, id: &str, xml: &str) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let xml = dir.join(format!("{}.xml", info.model_identifier));
-    std::fs::write(&xml, description::model_description(info)?).map_err(|e| format!("{}: {e}", xml.display()))?;
-    println!("wrote {}", xml.display());
+    let path = dir.join(format!("{id}.xml"));
+    std::fs::write(&path, xml).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
     Ok(())
 }
 

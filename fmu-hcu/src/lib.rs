@@ -231,3 +231,4 @@ impl Model for Hcu {
 }
 
 fmi_shell::export_fmu!(Hcu);
+fmi_shell::export_fmi3!(Hcu);

@@ -172,3 +172,4 @@ impl Model for Vehicle {
 }
 
 fmi_shell::export_fmu!(Vehicle);
+fmi_shell::export_fmi3!(Vehicle);

@@ -8,7 +8,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::connections::{self, Connection, Side};
-use crate::fmi2::Instance;
+use crate::fmu::Instance;
 use crate::model_description::{ModelDescription, UnpackedFmu, VarType};
 
 /// What the drive cycle (or a manoeuvre) prescribes at a time.

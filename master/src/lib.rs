@@ -4,6 +4,7 @@
 //!
 //! - [`model_description`]: unpack an `.fmu`, read its `modelDescription.xml`;
 //! - [`fmi2`]: load the binary (libloading), a safe instance wrapper, the C logger shim;
+//! - [`fmi3`]: the same for FMI 3.0; [`fmu`]: an instance of either, chosen by `fmiVersion`;
 //! - [`connections`]: the connection list as data, validated against both descriptions;
 //! - [`cosim`]: initialisation exchange and the Jacobi / Gauss–Seidel stepping loop;
 //! - [`manoeuvre`]: the thesis's open-loop manoeuvres;
@@ -15,6 +16,8 @@ pub mod connections;
 pub mod cosim;
 pub mod cycle;
 pub mod fmi2;
+pub mod fmi3;
+pub mod fmu;
 pub mod manoeuvre;
 pub mod model_description;
 pub mod plot;

@@ -76,6 +76,9 @@ struct RunArgs {
     /// Turn on the FMUs' debug logging (messages are reported with errors).
     #[arg(long)]
     debug_logging: bool,
+    /// FMI version of the FMU pair: 2 (<fmu-dir>/*.fmu) or 3 (<fmu-dir>/fmi3/*.fmu, docs/fmi3.md).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
+    fmi: u8,
 }
 
 #[derive(Subcommand)]
@@ -280,6 +283,7 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
     }
     let stop = args.stop.unwrap_or(stimulus.duration()).min(stimulus.duration());
     let fmu_dir = args.fmu_dir.clone().unwrap_or_else(default_fmu_dir);
+    let fmu_dir = if args.fmi == 3 { fmu_dir.join("fmi3") } else { fmu_dir };
     let connections = match &args.connections {
         Some(p) => std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,
         None => hevsim::connections::DEFAULT_CONNECTIONS.to_owned(),

@@ -1,5 +1,7 @@
-//! Reading an FMU: unpacking the archive and parsing `modelDescription.xml` (FMI 2.0
-//! co-simulation) into what a master needs: identity, variables, default experiment.
+//! Reading an FMU: unpacking the archive and parsing `modelDescription.xml` (FMI 2.0 or
+//! FMI 3.0 co-simulation) into what a master needs: identity, variables, default experiment.
+//! FMI 3.0 `Float64` / `Int32` variables read as [`VarType::Real`] / [`VarType::Integer`],
+//! the `instantiationToken` as the GUID.
 
 use std::path::{Path, PathBuf};
 
@@ -39,6 +41,11 @@ pub struct ModelDescription {
 }
 
 impl ModelDescription {
+    /// Whether this describes an FMI 3.0 FMU.
+    pub fn is_fmi3(&self) -> bool {
+        self.fmi_version.starts_with("3.")
+    }
+
     /// The variable called `name`.
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
         self.variables.iter().find(|v| v.name == name)
@@ -62,7 +69,9 @@ impl ModelDescription {
                 Event::Start(e) => (Some(e.clone()), false),
                 Event::Empty(e) => (Some(e.clone()), true),
                 Event::End(e) => {
-                    if e.name().as_ref() == "ScalarVariable" {
+                    // FMI 3.0: a variable element with children (a String's <Start>) ends here.
+                    let tag = e.name();
+                    if tag.as_ref() == "ScalarVariable" || md.is_fmi3() && fmi3_type(tag.as_ref()).is_some() {
                         if let Some(v) = current.take() {
                             md.variables.push(v);
                         }
@@ -88,7 +97,7 @@ impl ModelDescription {
                 "fmiModelDescription" => {
                     md.fmi_version = get("fmiVersion").unwrap_or_default();
                     md.model_name = get("modelName").unwrap_or_default();
-                    md.guid = get("guid").unwrap_or_default();
+                    md.guid = get("guid").or_else(|| get("instantiationToken")).unwrap_or_default();
                 }
                 "CoSimulation" => md.model_identifier = get("modelIdentifier").unwrap_or_default(),
                 "DefaultExperiment" => md.default_step = get("stepSize").and_then(|s| s.parse().ok()),
@@ -112,6 +121,31 @@ impl ModelDescription {
                         current = Some(v);
                     }
                 }
+                tag if md.is_fmi3() && fmi3_type(tag).is_some() => {
+                    let name = get("name").ok_or_else(|| err(format!("{tag} variable without name")))?;
+                    let vr = get("valueReference")
+                        .and_then(|s| s.parse().ok())
+                        .ok_or_else(|| err(format!("variable '{name}' has no valid valueReference")))?;
+                    let v = ScalarVariable {
+                        name,
+                        value_reference: vr,
+                        var_type: fmi3_type(tag).unwrap_or(VarType::Real),
+                        causality: get("causality").unwrap_or_else(|| "local".to_owned()),
+                        variability: get("variability").unwrap_or_else(|| "continuous".to_owned()),
+                        start: get("start"),
+                        unit: get("unit"),
+                    };
+                    if is_empty {
+                        md.variables.push(v);
+                    } else {
+                        current = Some(v);
+                    }
+                }
+                "Start" if md.is_fmi3() => {
+                    if let Some(v) = current.as_mut() {
+                        v.start = get("value");
+                    }
+                }
                 tag @ ("Real" | "Integer" | "Boolean" | "String") => {
                     if let Some(v) = current.as_mut() {
                         v.var_type = match tag {
@@ -127,13 +161,24 @@ impl ModelDescription {
                 _ => {}
             }
         }
-        if md.fmi_version != "2.0" {
-            return Err(err(format!("fmiVersion '{}' is not 2.0", md.fmi_version)));
+        if md.fmi_version != "2.0" && md.fmi_version != "3.0" {
+            return Err(err(format!("fmiVersion '{}' is not 2.0 or 3.0", md.fmi_version)));
         }
         if md.model_identifier.is_empty() {
             return Err(err("no <CoSimulation modelIdentifier=...>: not a co-simulation FMU".to_owned()));
         }
         Ok(md)
+    }
+}
+
+/// The master's type of an FMI 3.0 variable element (the types these FMUs use).
+fn fmi3_type(tag: &str) -> Option<VarType> {
+    match tag {
+        "Float64" => Some(VarType::Real),
+        "Int32" => Some(VarType::Integer),
+        "Boolean" => Some(VarType::Boolean),
+        "String" => Some(VarType::String),
+        _ => None,
     }
 }
 
@@ -181,9 +226,15 @@ impl UnpackedFmu {
         Ok(unpacked)
     }
 
-    /// The shared library for this platform.
+    /// The shared library for this platform (FMI 3.0: `binaries/x86_64-linux/`).
     pub fn binary(&self) -> PathBuf {
-        self.dir.join("binaries").join("linux64").join(format!("{}.so", self.description.model_identifier))
+        let platform = if self.description.is_fmi3() { "x86_64-linux" } else { "linux64" };
+        self.dir.join("binaries").join(platform).join(format!("{}.so", self.description.model_identifier))
+    }
+
+    /// The resources folder as FMI 3.0 passes it: a path ending with a separator.
+    pub fn resource_path(&self) -> String {
+        format!("{}/", self.dir.join("resources").display())
     }
 
     /// `file://` URI of the resources folder (percent-encoded).
@@ -232,10 +283,35 @@ mod tests {
     }
 
     #[test]
+    fn parses_the_committed_fmi3_descriptions_like_the_fmi2_ones() {
+        for (v2, v3) in [
+            (
+                include_str!("../../modelDescription/hev_vehicle.xml"),
+                include_str!("../../modelDescription/fmi3/hev_vehicle.xml"),
+            ),
+            (
+                include_str!("../../modelDescription/hev_hcu.xml"),
+                include_str!("../../modelDescription/fmi3/hev_hcu.xml"),
+            ),
+        ] {
+            let md2 = ModelDescription::parse(v2, "2.0").unwrap();
+            let md3 = ModelDescription::parse(v3, "3.0").unwrap();
+            assert!(md3.is_fmi3() && !md2.is_fmi3());
+            assert_eq!(md3.guid, md2.guid, "the instantiation token is the 2.0 GUID");
+            assert_eq!(md3.model_identifier, md2.model_identifier);
+            assert_eq!(md3.default_step, md2.default_step);
+            let time = md3.variable("time").unwrap();
+            assert_eq!((time.causality.as_str(), time.var_type), ("independent", VarType::Real));
+            let without_time: Vec<_> = md3.variables.iter().filter(|v| v.name != "time").cloned().collect();
+            assert_eq!(without_time, md2.variables, "same variables, types, value references, starts");
+        }
+    }
+
+    #[test]
     fn malformed_descriptions_are_errors() {
-        assert!(ModelDescription::parse("<fmiModelDescription fmiVersion=\"3.0\"/>", "x")
+        assert!(ModelDescription::parse("<fmiModelDescription fmiVersion=\"1.0\"/>", "x")
             .unwrap_err()
-            .contains("not 2.0"));
+            .contains("not 2.0 or 3.0"));
         assert!(ModelDescription::parse("<fmiModelDescription fmiVersion=\"2.0\"/>", "x")
             .unwrap_err()
             .contains("co-simulation"));

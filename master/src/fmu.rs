@@ -1,0 +1,65 @@
+//! An FMU instance of either standard: [`Instance::new`] reads the unpacked FMU's
+//! `fmiVersion` and instantiates it through [`crate::fmi2`] or [`crate::fmi3`]; the master
+//! calls the same methods on both.
+
+use crate::fmi2::LogBook;
+use crate::model_description::UnpackedFmu;
+use crate::{fmi2, fmi3};
+
+/// One co-simulation instance, FMI 2.0 or FMI 3.0.
+pub enum Instance {
+    Fmi2(fmi2::Instance),
+    Fmi3(fmi3::Instance),
+}
+
+/// Forwards a method to the instance of either standard.
+macro_rules! forward {
+    ($( $(#[$doc:meta])* fn $name:ident(&mut self $(, $arg:ident: $ty:ty)*) -> Result<(), String>; )*) => {
+        $(
+            $(#[$doc])*
+            pub fn $name(&mut self $(, $arg: $ty)*) -> Result<(), String> {
+                match self {
+                    Instance::Fmi2(i) => i.$name($($arg),*),
+                    Instance::Fmi3(i) => i.$name($($arg),*),
+                }
+            }
+        )*
+    };
+}
+
+impl Instance {
+    /// Instantiates `fmu` for co-simulation through the API of its `fmiVersion`.
+    pub fn new(fmu: &UnpackedFmu, name: &str, logging_on: bool) -> Result<Self, String> {
+        if fmu.description.is_fmi3() {
+            fmi3::Instance::new(fmu, name, logging_on).map(Instance::Fmi3)
+        } else {
+            fmi2::Instance::new(fmu, name, logging_on).map(Instance::Fmi2)
+        }
+    }
+
+    /// The messages the FMU logged.
+    pub fn log(&self) -> &LogBook {
+        match self {
+            Instance::Fmi2(i) => &i.log,
+            Instance::Fmi3(i) => &i.log,
+        }
+    }
+
+    forward! {
+        /// Start and stop time (FMI 3.0: passed on by `enter_initialization_mode`).
+        fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), String>;
+        fn enter_initialization_mode(&mut self) -> Result<(), String>;
+        fn exit_initialization_mode(&mut self) -> Result<(), String>;
+        fn terminate(&mut self) -> Result<(), String>;
+        fn do_step(&mut self, t: f64, h: f64) -> Result<(), String>;
+        fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> Result<(), String>;
+        fn get_integer(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), String>;
+        /// Booleans as 1 / 0.
+        fn get_boolean(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), String>;
+        fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<(), String>;
+        fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> Result<(), String>;
+        /// Booleans as non-zero / zero.
+        fn set_boolean(&mut self, vr: &[u32], values: &[i32]) -> Result<(), String>;
+        fn set_string(&mut self, vr: u32, value: &str) -> Result<(), String>;
+    }
+}
