@@ -1,6 +1,7 @@
 """The fmpy twin of the Rust master `hevsim`: the same Jacobi loop over the same two FMUs,
 the same connection list (data/connections.txt), the same drive-cycle interpolation and the
-same call order, written with fmpy's FMU2Slave. Both masters are deterministic, so their
+same call order, written with fmpy's FMU2Slave (or FMU3Slave for FMI 3.0 FMUs, through
+fmi3_slave.FMU3AsFMU2). Both masters are deterministic, so their
 results agree to rounding (in practice bit for bit).
 """
 
@@ -9,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+
+from fmi3_slave import kind, slave_class
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -52,7 +54,7 @@ def connections(md_plant, md_hcu):
         src, dst = (s.strip() for s in line.split("->"))
         (fa, na), (fb, nb) = src.split("."), dst.split(".")
         a, b = by_name[fa][na], by_name[fb][nb]
-        out.append((fa, a.valueReference, fb, b.valueReference, a.type))
+        out.append((fa, a.valueReference, fb, b.valueReference, kind(a)))
     return out
 
 
@@ -60,7 +62,7 @@ class Side:
     def __init__(self, path, name, settings):
         self.md = read_model_description(path)
         self.dir = extract(path)
-        self.slave = FMU2Slave(
+        self.slave = slave_class(self.md)(
             guid=self.md.guid,
             unzipDirectory=self.dir,
             modelIdentifier=self.md.coSimulation.modelIdentifier,
@@ -76,11 +78,11 @@ class Side:
     def apply_settings(self):
         for name, value in self.settings.items():
             v = self.vars[name]
-            if v.type == "Real":
+            if kind(v) == "Real":
                 self.slave.setReal([v.valueReference], [float(value)])
-            elif v.type == "Integer":
+            elif kind(v) == "Integer":
                 self.slave.setInteger([v.valueReference], [int(value)])
-            elif v.type == "Boolean":
+            elif kind(v) == "Boolean":
                 self.slave.setBoolean([v.valueReference], [bool(value)])
             else:
                 self.slave.setString([v.valueReference], [str(value)])
@@ -138,9 +140,9 @@ def run(cycle_path, stop, step, output_interval, plant_settings=None, hcu_settin
         if k % every == 0:
             row = [t]
             for side, v in outs:
-                if v.type == "Real":
+                if kind(v) == "Real":
                     row.append(side.slave.getReal([v.valueReference])[0])
-                elif v.type == "Integer":
+                elif kind(v) == "Integer":
                     row.append(side.slave.getInteger([v.valueReference])[0])
                 else:
                     row.append(int(side.slave.getBoolean([v.valueReference])[0]))
