@@ -964,4 +964,4 @@ macro_rules! export_fmu {
 }
 
 #[cfg(all(test, target_arch = "x86_64", target_os = "linux"))]
-mod tests;
+pub(crate) mod tests;

@@ -26,10 +26,10 @@ const U: RealVar = real_var(VARS, "u");
 const X: RealVar = real_var(VARS, "x");
 
 /// Integrates its input; panics (a deliberate model bug) when the input is 13.
-struct Integrator;
+pub(crate) struct Integrator;
 
 #[derive(Clone, Serialize, Deserialize)]
-struct IntegratorState {
+pub(crate) struct IntegratorState {
     x: f64,
 }
 

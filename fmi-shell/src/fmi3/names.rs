@@ -26,7 +26,7 @@ const RULES: &[(&str, &str)] = &[
     ("GUID", "instantiation token"),
     ("'stepComplete'", "'stepMode'"),
     ("a Real variable", "a Float64 variable"),
-    ("an Integer variable", "an Int32 variable"),
+    ("a Integer variable", "an Int32 variable"),
     ("a Real input", "a Float64 input"),
     ("not Real", "not Float64"),
     ("not Integer", "not Int32"),
@@ -56,6 +56,10 @@ mod tests {
         assert_eq!(
             fmi3_message("fmi2Instantiate: GUID '{x}' does not match"),
             "fmi3InstantiateCoSimulation: instantiation token '{x}' does not match"
+        );
+        assert_eq!(
+            fmi3_message("x ('m') is a Integer variable, not Real"),
+            "x ('m') is an Int32 variable, not Float64"
         );
         assert_eq!(fmi3_message("fmi2DeSerializeFMUstate: bad"), "fmi3DeserializeFMUState: bad");
         assert_eq!(fmi3_message("initialized at t = 0"), "initialized at t = 0");
