@@ -344,8 +344,16 @@ pub unsafe fn get_float64<M: Model>(
     }
 }
 
-/// `fmi3SetBoolean` from the importer's bytes (non-zero is true).
+/// `fmi3SetBoolean` from the importer's bytes (non-zero is true); no allocation for up to
+/// 32 values (the master's exchange).
 pub fn set_boolean_bytes<M: Model>(inst: &mut Instance<M>, vrs: &[u32], values: &[u8]) -> Status {
+    let mut small = [false; 32];
+    if let Some(buffer) = small.get_mut(..values.len()) {
+        for (b, &v) in buffer.iter_mut().zip(values) {
+            *b = v != 0;
+        }
+        return inst.set_boolean(vrs, buffer);
+    }
     let values: Vec<bool> = values.iter().map(|&b| b != 0).collect();
     inst.set_boolean(vrs, &values)
 }
