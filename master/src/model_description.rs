@@ -25,6 +25,11 @@ pub struct ScalarVariable {
     pub variability: String,
     pub start: Option<String>,
     pub unit: Option<String>,
+    /// The `description` attribute (what the variable means).
+    pub description: Option<String>,
+    /// The declared `min` and `max` of the type element, as written.
+    pub min: Option<String>,
+    pub max: Option<String>,
 }
 
 /// The parts of modelDescription.xml the master uses.
@@ -105,6 +110,9 @@ impl ModelDescription {
                         variability: get("variability").unwrap_or_else(|| "continuous".to_owned()),
                         start: None,
                         unit: None,
+                        description: get("description"),
+                        min: None,
+                        max: None,
                     };
                     if is_empty {
                         md.variables.push(v);
@@ -122,6 +130,8 @@ impl ModelDescription {
                         };
                         v.start = get("start");
                         v.unit = get("unit");
+                        v.min = get("min");
+                        v.max = get("max");
                     }
                 }
                 _ => {}

@@ -19,6 +19,7 @@ pub mod driveline;
 pub mod driver;
 pub mod engine;
 pub mod machine;
+pub mod overrides;
 pub mod pcs;
 pub mod strategy;
 pub mod tables;
@@ -57,6 +58,7 @@ impl Quantity {
     /// Checks the unit, that the value is finite and within `[min, max]`, and that a source
     /// is given; errors name `key`.
     pub fn check(&self, key: &str, unit: &str, min: f64, max: f64) -> Result<(), DataError> {
+        overrides::record_range(key, min, max);
         if self.unit != unit {
             return Err(DataError(format!("{key}: unit '{}' given, '{unit}' expected", self.unit)));
         }
