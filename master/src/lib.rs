@@ -9,8 +9,11 @@
 //! - [`manoeuvre`]: the thesis's open-loop manoeuvres;
 //! - [`summary`]: `summary.json` and the printed table;
 //! - [`study`]: `hevsim study`, the thesis's result chapter as figures and a report;
-//! - [`plot`]: the study's small SVG line-plot writer.
+//! - [`plot`]: the study's small SVG line-plot writer;
+//! - [`case`]: one case (settings, data overrides, cycle, step) → summary, no files unless asked;
+//! - [`sweep`]: `hevsim sweep` / `hevsim merge`, design sweeps in parallel into one table.
 
+pub mod case;
 pub mod connections;
 pub mod cosim;
 pub mod cycle;
@@ -20,3 +23,4 @@ pub mod model_description;
 pub mod plot;
 pub mod study;
 pub mod summary;
+pub mod sweep;

@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use hevsim::cosim::{CoSimulation, Config, Order, Setting, Stimulus};
 use hevsim::cycle::CycleStimulus;
 use hevsim::manoeuvre::Manoeuvre;
-use hevsim::summary::{FuelData, Summary};
+use hevsim::summary::Summary;
 
 #[derive(Parser)]
 #[command(name = "hevsim", version, about = "Co-simulation of the HEV plant and controller FMUs (FMI 2.0)")]
@@ -49,7 +49,8 @@ struct RunArgs {
     #[arg(long, value_enum, default_value_t = Style::Auto)]
     style: Style,
     /// Set a parameter or input: NAME=VALUE, NAME found in the plant then the controller,
-    /// or plant.NAME / hcu.NAME. Repeatable.
+    /// or plant.NAME / hcu.NAME; data.SECTION.KEY=VALUE changes a data-file entry (its own
+    /// unit and range check) for both FMUs. `hevsim params` lists the names. Repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
     /// Communication step [s].
@@ -90,6 +91,14 @@ enum Command {
     /// Rerun the thesis's result chapter (manoeuvres, cycle comparison, component proposal)
     /// and write figures (SVG), per-run data and report.md / report.html to a folder.
     Study(StudyArgs),
+    /// Run every case of a design (factors over FMU parameters, data-file entries, cycles,
+    /// the step) in parallel into DIR/sweep.csv and sweep.parquet (docs/sweep.md).
+    Sweep(SweepArgs),
+    /// Join the tables of sweep shards (same design) into one: hevsim merge DIR... --out DIR.
+    Merge(MergeArgs),
+    /// List every settable name: FMU parameters (plant.NAME, hcu.NAME) and data-file entries
+    /// (data.SECTION.KEY), with default, unit, range and meaning.
+    Params(ParamsArgs),
     /// Comfort metrics (ISO 2631-1) of one column of a CSV time series, as JSON:
     /// hevsim comfort FILE.csv --column NAME --weighting Wk|Wd|Wf|Wc|We|Wj|Wm|Wb [--rate HZ]
     Comfort {
@@ -144,6 +153,123 @@ struct StudyArgs {
     /// Communication step [s].
     #[arg(long, default_value_t = 1e-3)]
     step: f64,
+}
+
+#[derive(clap::Args, Clone, Debug)]
+struct SweepArgs {
+    /// The design file (TOML; docs/sweep.md).
+    design: PathBuf,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// Parallel cases (threads); default the number of cores.
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Continue a sweep in --out: the cases already in sweep.csv are skipped.
+    #[arg(long)]
+    resume: bool,
+    /// Run every N-th case from K only (0 <= K < N), e.g. --shard $SLURM_ARRAY_TASK_ID/8.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Write each case's trace (every trace_interval of the design) to DIR/traces/.
+    #[arg(long)]
+    traces: bool,
+    /// Folder with hev_vehicle.fmu and hev_hcu.fmu; default target/fmu next to this program.
+    #[arg(long)]
+    fmu_dir: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Clone, Debug)]
+struct MergeArgs {
+    /// The shards' output folders.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Folder for the merged cases.csv, sweep.csv and sweep.parquet.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(clap::Args, Clone, Debug)]
+struct ParamsArgs {
+    /// Only names containing this text.
+    filter: Option<String>,
+    /// Folder with hev_vehicle.fmu and hev_hcu.fmu; default target/fmu next to this program.
+    #[arg(long)]
+    fmu_dir: Option<PathBuf>,
+}
+
+/// `hevsim sweep`.
+fn sweep(args: &SweepArgs) -> Result<(), String> {
+    let options = hevsim::sweep::SweepOptions {
+        out: args.out.clone(),
+        fmu_dir: args.fmu_dir.clone().unwrap_or_else(default_fmu_dir),
+        jobs: args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        resume: args.resume,
+        shard: args.shard.as_deref().map(hevsim::sweep::parse_shard).transpose()?,
+        traces: args.traces,
+        bar: hevsim::sweep::on_terminal(),
+    };
+    let r = hevsim::sweep::run_sweep(&args.design, &options)?;
+    println!(
+        "  {:<24} {} cases: {} run ({} failed), {} skipped, in {:.1} s",
+        "sweep", r.cases, r.run, r.failed, r.skipped, r.wall_time_s
+    );
+    println!("  {:<24} {}", "written", args.out.join("sweep.csv").display());
+    Ok(())
+}
+
+/// `hevsim merge`.
+fn merge(args: &MergeArgs) -> Result<(), String> {
+    let (rows, missing) = hevsim::sweep::merge(&args.dirs, &args.out)?;
+    println!("  {:<24} {rows} rows from {} folders", "merged", args.dirs.len());
+    if !missing.is_empty() {
+        eprintln!(
+            "hevsim: warning: {} cases have no row (first: {:?})",
+            missing.len(),
+            &missing[..missing.len().min(10)]
+        );
+    }
+    println!("  {:<24} {}", "written", args.out.join("sweep.csv").display());
+    Ok(())
+}
+
+/// `hevsim params`: every settable name.
+fn params(args: &ParamsArgs) -> Result<(), String> {
+    let fmus = hevsim::case::Fmus::open(&args.fmu_dir.clone().unwrap_or_else(default_fmu_dir))?;
+    let keep = |name: &str| args.filter.as_deref().is_none_or(|f| name.contains(f));
+    println!("{:<44} {:>14} {:<8} {:<22} meaning", "name", "default", "unit", "range");
+    for (prefix, md) in [("plant", &fmus.plant.description), ("hcu", &fmus.hcu.description)] {
+        for v in md.variables.iter().filter(|v| v.causality == "parameter" || v.causality == "input") {
+            let name = format!("{prefix}.{}", v.name);
+            if keep(&name) {
+                let range = match (&v.min, &v.max) {
+                    (None, None) => String::new(),
+                    (lo, hi) => format!("[{}, {}]", lo.as_deref().unwrap_or(""), hi.as_deref().unwrap_or("")),
+                };
+                let start =
+                    v.start.as_deref().map_or(String::new(), |s| if s.is_empty() { "\"\"".into() } else { s.into() });
+                let meaning = format!(
+                    "{}{}",
+                    v.description.as_deref().unwrap_or(""),
+                    if v.causality == "input" { " (input)" } else { "" }
+                );
+                println!("{name:<44} {start:>14} {:<8} {range:<22} {meaning}", v.unit.as_deref().unwrap_or(""));
+            }
+        }
+    }
+    let entries = hev_data::overrides::entries(hev_data::DEFAULT_TOML, hev_data::DEFAULT_FILE_NAME).map_err(|e| e.0)?;
+    for e in entries.iter().filter(|e| keep(&format!("data.{}", e.key))) {
+        let range = e.range.map_or(String::new(), |(lo, hi)| format!("[{lo}, {hi}]"));
+        println!(
+            "{:<44} {:>14} {:<8} {range:<22} {} (source: {})",
+            format!("data.{}", e.key),
+            e.value,
+            e.unit,
+            e.meaning,
+            e.source
+        );
+    }
+    Ok(())
 }
 
 /// `hevsim study`: every run of the result chapter, figures and the report.
@@ -255,15 +381,6 @@ fn settings(args: &RunArgs, cycle: Option<&std::path::Path>) -> Result<Vec<Setti
     Ok(out)
 }
 
-fn fuel_data() -> Result<FuelData, String> {
-    let data = hev_data::VehicleData::default_data().map_err(|e| e.0)?;
-    Ok(FuelData {
-        battery_energy: data.battery_energy_nominal(),
-        lower_heating_value: data.fuel.lower_heating_value.value,
-        density: data.fuel.density.value,
-    })
-}
-
 fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
     let root = project_root();
     let (mut stimulus, label, cycle_path): (Box<dyn Stimulus>, String, Option<PathBuf>) = match &args.manoeuvre {
@@ -284,6 +401,11 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
         Some(p) => std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,
         None => hevsim::connections::DEFAULT_CONNECTIONS.to_owned(),
     };
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&label));
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    // data.SECTION.KEY settings: the changed data file in the output folder, for both FMUs.
+    let (fmu_settings, vehicle_data) =
+        hevsim::case::resolve_data(settings(args, cycle_path.as_deref())?, &out.join("hev_data.toml"))?;
     let config = Config {
         connections,
         step: args.step,
@@ -291,7 +413,7 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
         order: if args.order == StepOrder::Jacobi { Order::Jacobi } else { Order::GaussSeidel },
         logging: args.debug_logging,
         profile,
-        ..Config::new(&fmu_dir, settings(args, cycle_path.as_deref())?)
+        ..Config::new(&fmu_dir, fmu_settings)
     };
     for fmu in [&config.plant_fmu, &config.hcu_fmu] {
         if !fmu.is_file() {
@@ -301,8 +423,6 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
             ));
         }
     }
-    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&label));
-    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let started = std::time::Instant::now();
     let first = stimulus.at(0.0);
     let mut sim = CoSimulation::new(config, stop, first)?;
@@ -325,7 +445,8 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
     results.flush().map_err(|e| format!("{}: {e}", results_path.display()))?;
     let wall = started.elapsed().as_secs_f64();
     let style = format!("{:?}", args.style).to_lowercase();
-    let summary = Summary::new(&label, args.strategy, &style, args.step, &totals, fuel_data()?, wall);
+    let summary =
+        Summary::new(&label, args.strategy, &style, args.step, &totals, hevsim::case::fuel_data(&vehicle_data), wall);
     let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
     let summary_path = out.join("summary.json");
     std::fs::write(&summary_path, json + "\n").map_err(|e| format!("{}: {e}", summary_path.display()))?;
@@ -354,6 +475,9 @@ fn main() -> ExitCode {
         Some(Command::Bench(args)) => run(&args, true),
         Some(Command::Pcs(args)) => pcs(&args),
         Some(Command::Study(args)) => study(&args),
+        Some(Command::Sweep(args)) => sweep(&args),
+        Some(Command::Merge(args)) => merge(&args),
+        Some(Command::Params(args)) => params(&args),
         Some(Command::Comfort { args }) => hev_comfort::cli(&args).map(|json| println!("{json}")),
         None => match Cli::try_parse_from(["hevsim", "run"]) {
             Ok(Cli { command: Some(Command::Run(args)) }) => run(&args, false),

@@ -13,7 +13,8 @@
 //!   power and the eCVT-line ICE speed needed at full EM power, and the full-load manoeuvre
 //!   rerun with the modified data file.
 //!
-//! Every run goes through the FMI C API ([`CoSimulation`]); runs are independent and run in
+//! Every run goes through the FMI C API ([`crate::case::run_case`], the engine of `hevsim
+//! sweep`, with both FMUs unpacked and loaded once); runs are independent and run in
 //! parallel threads. The report reads every outcome (fuel, SOC, ICE starts …) from the
 //! runs; nothing is assumed about what a strategy does.
 
@@ -24,9 +25,8 @@ use std::sync::Mutex;
 
 use hev_cycle::Cycle;
 
-use crate::cosim::{CoSimulation, Config, Setting, Stimulus};
-use crate::cycle::CycleStimulus;
-use crate::manoeuvre::Manoeuvre;
+use crate::case::{run_case, Case, CaseDrive, Fmus};
+use crate::cosim::Setting;
 use crate::plot::{Figure, Panel, Series};
 use crate::summary::{FuelData, Summary};
 
@@ -167,6 +167,7 @@ const TRACE_COLUMNS: [&str; 10] =
 
 /// A `Write` sink that takes the master's CSV rows and keeps only the trace columns.
 struct ColumnSink {
+    /// Per trace column, its index in the results rows (from the header line).
     index: Vec<usize>,
     columns: Vec<Vec<f64>>,
     partial: Vec<u8>,
@@ -175,24 +176,29 @@ struct ColumnSink {
 }
 
 impl ColumnSink {
-    fn new(names: &[String]) -> Result<Self, String> {
-        let all: Vec<&str> = std::iter::once("time").chain(names.iter().map(String::as_str)).collect();
-        let index = TRACE_COLUMNS
-            .iter()
-            .map(|c| all.iter().position(|n| n == c).ok_or_else(|| format!("the FMUs have no output '{c}'")))
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(ColumnSink {
-            columns: vec![Vec::new(); index.len()],
-            index,
+    fn new() -> Self {
+        ColumnSink {
+            columns: vec![Vec::new(); TRACE_COLUMNS.len()],
+            index: Vec::new(),
             partial: Vec::new(),
             header_seen: false,
             error: None,
-        })
+        }
     }
 
     fn line(&mut self, line: &str) {
         if !self.header_seen {
             self.header_seen = true;
+            let all: Vec<&str> = line.split(',').collect();
+            for c in TRACE_COLUMNS {
+                match all.iter().position(|n| *n == c) {
+                    Some(i) => self.index.push(i),
+                    None => {
+                        self.error.get_or_insert_with(|| format!("the FMUs have no output '{c}'"));
+                        self.index.push(usize::MAX);
+                    }
+                }
+            }
             return;
         }
         let fields: Vec<&str> = line.split(',').collect();
@@ -302,30 +308,24 @@ fn layout_settings(layout: &Layout, drive: &Drive) -> Result<Vec<Setting>, Strin
     Ok(s)
 }
 
-fn run_job(job: &Job, options: &StudyOptions, fuel: FuelData) -> Result<RunResult, String> {
-    let started = std::time::Instant::now();
-    let (mut stimulus, label): (Box<dyn Stimulus>, String) = match &job.drive {
-        Drive::Manoeuvre(name) => (Box::new(Manoeuvre::named(name)?), name.clone()),
-        Drive::Cycle(path) => {
-            let c = CycleStimulus::from_file(path)?;
-            let label = c.name().to_owned();
-            (Box::new(c), label)
-        }
-    };
+/// One run on the sweep's engine ([`run_case`]): the FMUs unpacked and loaded once.
+fn run_job(job: &Job, options: &StudyOptions, fmus: &Fmus, fuel: FuelData) -> Result<RunResult, String> {
     let mut settings = layout_settings(&job.layout, &job.drive)?;
     settings.extend(job.extra.iter().cloned());
-    let config =
-        Config { step: options.step, output_interval: job.output_interval, ..Config::new(&options.fmu_dir, settings) };
-    let stop = stimulus.duration();
-    let first = stimulus.at(0.0);
-    let mut sim = CoSimulation::new(config, stop, first).map_err(|e| format!("run {}: {e}", job.name))?;
-    let mut sink = ColumnSink::new(&sim.output_names())?;
-    let totals =
-        sim.run(stimulus.as_mut(), stop, &mut sink, &mut |_| {}).map_err(|e| format!("run {}: {e}", job.name))?;
+    let case = Case {
+        drive: match &job.drive {
+            Drive::Manoeuvre(name) => CaseDrive::Manoeuvre(name.clone()),
+            Drive::Cycle(path) => CaseDrive::Cycle(path.clone()),
+        },
+        settings,
+        step: options.step,
+        stop: None,
+        output_interval: job.output_interval,
+        style: Some(job.layout.style.map_or_else(|| "auto".to_owned(), |s| s.to_string())),
+    };
+    let mut sink = ColumnSink::new();
+    let summary = run_case(fmus, &case, None, Some(&mut sink)).map_err(|e| format!("run {}: {e}", job.name))?;
     let trace = sink.trace(fuel.density).map_err(|e| format!("run {}: {e}", job.name))?;
-    let style = job.layout.style.map_or_else(|| "auto".to_owned(), |s| s.to_string());
-    let summary =
-        Summary::new(&label, job.layout.strategy, &style, options.step, &totals, fuel, started.elapsed().as_secs_f64());
     Ok(RunResult { name: job.name.clone(), trace, summary })
 }
 
@@ -339,12 +339,14 @@ fn run_all(
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Result<RunResult, String>>>> = Mutex::new(vec![None; jobs.len()]);
     let workers = options.jobs.clamp(1, jobs.len().max(1));
+    let fmus = Fmus::open(&options.fmu_dir)?;
+    let fmus = &fmus;
     std::thread::scope(|scope| {
         for _ in 0..workers {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::SeqCst);
                 let Some(job) = jobs.get(i) else { break };
-                let r = run_job(job, options, fuel);
+                let r = run_job(job, options, fmus, fuel);
                 progress(&match &r {
                     Ok(r) => format!("{:<28} {:6.2} s", job.name, r.summary.wall_time_s),
                     Err(e) => format!("{:<28} failed: {e}", job.name),

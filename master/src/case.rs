@@ -1,0 +1,252 @@
+//! One case: FMU settings, data-file overrides, a drive cycle (or manoeuvre) and a
+//! communication step → the run's [`Summary`], with an optional trace, and no files unless
+//! asked. `hevsim sweep` runs its cases through [`run_case`]; `hevsim run --set data.…`
+//! uses [`resolve_data`].
+//!
+//! [`Fmus`] unpacks both archives once and keeps their binaries loaded for the life of the
+//! process part that runs cases, so a case costs only `fmi2Instantiate` and its run.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use hev_data::VehicleData;
+
+use crate::cosim::{CoSimulation, Config, Setting, Stimulus};
+use crate::cycle::CycleStimulus;
+use crate::fmi2::Library;
+use crate::manoeuvre::Manoeuvre;
+use crate::model_description::UnpackedFmu;
+use crate::summary::{FuelData, Summary};
+
+/// What drives a case.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CaseDrive {
+    /// A drive cycle file (CSV).
+    Cycle(PathBuf),
+    /// One of the open-loop manoeuvres (`full-load`, `load-80`, `load-50`, `pedal-kick`).
+    Manoeuvre(String),
+}
+
+/// One co-simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Case {
+    pub drive: CaseDrive,
+    /// FMU settings (`plant.NAME`, `hcu.NAME`, or a bare name), applied in order; `data.…`
+    /// names are data-file overrides (see [`resolve_data`]).
+    pub settings: Vec<Setting>,
+    /// Communication step [s].
+    pub step: f64,
+    /// Stop before the end of the stimulus [s].
+    pub stop: Option<f64>,
+    /// Interval of the trace rows [s] (when a trace is asked for).
+    pub output_interval: f64,
+    /// Style label of the summary (`auto`, `eco`, …); `None`: from the settings.
+    pub style: Option<String>,
+}
+
+/// Both FMUs unpacked once, with their binaries held loaded.
+pub struct Fmus {
+    pub plant: UnpackedFmu,
+    pub hcu: UnpackedFmu,
+    // dlopen of the same path hands back these handles: cases never reload a binary.
+    _plant_library: Library,
+    _hcu_library: Library,
+}
+
+impl Fmus {
+    /// Unpacks `hev_vehicle.fmu` and `hev_hcu.fmu` of `fmu_dir` and loads their binaries.
+    pub fn open(fmu_dir: &Path) -> Result<Self, String> {
+        let open = |name: &str| {
+            let path = fmu_dir.join(name);
+            if !path.exists() {
+                return Err(format!(
+                    "{} not found: build the FMUs with scripts/build-fmus (or pass --fmu-dir)",
+                    path.display()
+                ));
+            }
+            UnpackedFmu::open(&path)
+        };
+        let plant = open("hev_vehicle.fmu")?;
+        let hcu = open("hev_hcu.fmu")?;
+        Ok(Fmus { _plant_library: Library::load(&plant)?, _hcu_library: Library::load(&hcu)?, plant, hcu })
+    }
+}
+
+/// Fuel and battery figures of `data` for the summary.
+pub fn fuel_data(data: &VehicleData) -> FuelData {
+    FuelData {
+        battery_energy: data.battery_energy_nominal(),
+        lower_heating_value: data.fuel.lower_heating_value.value,
+        density: data.fuel.density.value,
+    }
+}
+
+/// Whether `name` (as given to `--set`) names `parameter` of an FMU (`plant.X`, `hcu.X` or
+/// bare `X`).
+fn names(name: &str, parameter: &str) -> bool {
+    let bare = name.split_once('.').map_or(name, |(side, n)| if side == "plant" || side == "hcu" { n } else { name });
+    bare == parameter
+}
+
+/// Splits the `data.section.key` settings off `settings`. Without any, the data file is the
+/// one a `param_file` setting names, or the default, and the settings are returned as they
+/// are. With some, that file with the overrides applied (units and ranges checked) is
+/// written to `file` and both FMUs' `param_file` point at it. Returns the FMU settings and
+/// the vehicle data both FMUs run with.
+pub fn resolve_data(settings: Vec<Setting>, file: &Path) -> Result<(Vec<Setting>, VehicleData), String> {
+    let (data, mut fmu): (Vec<Setting>, Vec<Setting>) = settings.into_iter().partition(|s| s.name.starts_with("data."));
+    let base = fmu.iter().rev().find(|s| names(&s.name, "param_file")).map(|s| PathBuf::from(&s.value));
+    let (text, origin) = match &base {
+        Some(path) if !path.as_os_str().is_empty() => (
+            std::fs::read_to_string(path).map_err(|e| format!("param_file {}: {e}", path.display()))?,
+            path.display().to_string(),
+        ),
+        _ => (hev_data::DEFAULT_TOML.to_owned(), hev_data::DEFAULT_FILE_NAME.to_owned()),
+    };
+    if data.is_empty() {
+        let vehicle = VehicleData::from_toml(&text, &origin).map_err(|e| e.0)?;
+        return Ok((fmu, vehicle));
+    }
+    let overrides: Vec<(String, String)> =
+        data.iter().map(|s| (s.name.trim_start_matches("data.").to_owned(), s.value.clone())).collect();
+    let changed = hev_data::overrides::apply_overrides(&text, &origin, &overrides).map_err(|e| e.0)?;
+    let vehicle = VehicleData::from_toml(&changed, &file.display().to_string()).map_err(|e| e.0)?;
+    if let Some(dir) = file.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    }
+    std::fs::write(file, changed).map_err(|e| format!("{}: {e}", file.display()))?;
+    let path = std::path::absolute(file).map_err(|e| format!("{}: {e}", file.display()))?.display().to_string();
+    fmu.retain(|s| !names(&s.name, "param_file"));
+    fmu.push(Setting { name: "plant.param_file".into(), value: path.clone() });
+    fmu.push(Setting { name: "hcu.param_file".into(), value: path });
+    Ok((fmu, vehicle))
+}
+
+/// The last value set for an FMU parameter.
+fn last_value<'a>(settings: &'a [Setting], parameter: &str) -> Option<&'a str> {
+    settings.iter().rev().find(|s| names(&s.name, parameter)).map(|s| s.value.as_str())
+}
+
+/// The style label of a summary from the settings: `auto` unless the style is fixed, then
+/// `eco` / `normal` / `sporty` for 0 / 0.5 / 1, else the number.
+fn style_label(settings: &[Setting]) -> String {
+    if last_value(settings, "style_mode") != Some("1") {
+        return "auto".to_owned();
+    }
+    match last_value(settings, "style_fixed").and_then(|v| v.parse::<f64>().ok()) {
+        Some(x) if x == 0.0 => "eco".to_owned(),
+        Some(x) if x == 0.5 => "normal".to_owned(),
+        Some(x) if x == 1.0 => "sporty".to_owned(),
+        Some(x) => x.to_string(),
+        None => "normal".to_owned(),
+    }
+}
+
+/// Runs `case` on `fmus`. A data-file override writes the changed file to `data_file` (or
+/// to a temporary file removed afterwards); `trace` receives the results CSV (every
+/// `output_interval`) if given. Returns the summary.
+pub fn run_case(
+    fmus: &Fmus,
+    case: &Case,
+    data_file: Option<&Path>,
+    trace: Option<&mut dyn Write>,
+) -> Result<Summary, String> {
+    let started = std::time::Instant::now();
+    if !(case.step.is_finite() && case.step > 0.0) {
+        return Err(format!("step {}: must be a positive time", case.step));
+    }
+    let (mut stimulus, label): (Box<dyn Stimulus>, String) = match &case.drive {
+        CaseDrive::Manoeuvre(name) => (Box::new(Manoeuvre::named(name)?), name.clone()),
+        CaseDrive::Cycle(path) => {
+            let c = CycleStimulus::from_file(path)?;
+            let label = c.name().to_owned();
+            (Box::new(c), label)
+        }
+    };
+    let mut settings = case.settings.clone();
+    match &case.drive {
+        CaseDrive::Manoeuvre(_) => settings.insert(0, Setting { name: "plant.driver_mode".into(), value: "1".into() }),
+        CaseDrive::Cycle(path) => {
+            if last_value(&settings, "strategy") == Some("2") && last_value(&settings, "pcs_cycle_file").is_none() {
+                let abs = std::path::absolute(path).map_err(|e| format!("{}: {e}", path.display()))?;
+                settings.push(Setting { name: "hcu.pcs_cycle_file".into(), value: abs.display().to_string() });
+            }
+        }
+    }
+    let temporary = data_file.is_none().then(|| {
+        std::env::temp_dir().join(format!(
+            "hevsim-case-{}-{:?}-{}.toml",
+            std::process::id(),
+            std::thread::current().id(),
+            started.elapsed().as_nanos()
+        ))
+    });
+    let file = data_file.map(Path::to_path_buf).or(temporary.clone()).unwrap_or_default();
+    let resolved = resolve_data(settings, &file);
+    let outcome = resolved.and_then(|(settings, data)| {
+        let strategy = last_value(&settings, "strategy").and_then(|s| s.parse().ok()).unwrap_or(0);
+        let style = case.style.clone().unwrap_or_else(|| style_label(&settings));
+        let stop = case.stop.unwrap_or(stimulus.duration()).min(stimulus.duration());
+        let config = Config {
+            step: case.step,
+            // Without a trace one row at the start and one at the end.
+            output_interval: if trace.is_some() { case.output_interval } else { stop.max(case.step) },
+            ..Config::new(Path::new(""), settings)
+        };
+        let config = Config { plant_fmu: fmus.plant.dir.clone(), hcu_fmu: fmus.hcu.dir.clone(), ..config };
+        let first = stimulus.at(0.0);
+        let mut sim = CoSimulation::new(config, stop, first)?;
+        let totals = match trace {
+            Some(mut out) => sim.run(stimulus.as_mut(), stop, &mut out, &mut |_| {})?,
+            None => sim.run(stimulus.as_mut(), stop, &mut std::io::sink(), &mut |_| {})?,
+        };
+        let wall = started.elapsed().as_secs_f64();
+        Ok(Summary::new(&label, strategy, &style, case.step, &totals, fuel_data(&data), wall))
+    });
+    if let Some(t) = temporary {
+        let _ = std::fs::remove_file(t);
+    }
+    outcome
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn set(name: &str, value: &str) -> Setting {
+        Setting { name: name.into(), value: value.into() }
+    }
+
+    #[test]
+    fn style_labels() {
+        assert_eq!(style_label(&[]), "auto");
+        assert_eq!(style_label(&[set("hcu.style_mode", "1"), set("hcu.style_fixed", "0")]), "eco");
+        assert_eq!(style_label(&[set("style_mode", "1"), set("style_fixed", "1.0")]), "sporty");
+        assert_eq!(style_label(&[set("hcu.style_mode", "1"), set("hcu.style_fixed", "0.25")]), "0.25");
+        assert_eq!(style_label(&[set("hcu.style_mode", "0"), set("hcu.style_fixed", "0")]), "auto");
+    }
+
+    #[test]
+    fn data_overrides_write_one_file_for_both_fmus() {
+        let dir = std::env::temp_dir().join(format!("hevsim-case-test-{}", std::process::id()));
+        let file = dir.join("hev_data.toml");
+        let (fmu, data) =
+            resolve_data(vec![set("plant.soc_init", "0.5"), set("data.battery.capacity", "29.1")], &file).unwrap();
+        assert_eq!(data.battery.capacity.value, 29.1);
+        assert_eq!(fmu.len(), 3);
+        assert_eq!(fmu[0], set("plant.soc_init", "0.5"));
+        let abs = std::path::absolute(&file).unwrap().display().to_string();
+        assert_eq!(fmu[1], set("plant.param_file", &abs));
+        assert_eq!(fmu[2], set("hcu.param_file", &abs));
+        let written = VehicleData::from_file(&file).unwrap();
+        assert_eq!(written, data);
+        // No data setting: nothing written, the default data.
+        let (fmu, data) = resolve_data(vec![set("hcu.strategy", "1")], &dir.join("none.toml")).unwrap();
+        assert_eq!((fmu.len(), data), (1, VehicleData::default_data().unwrap()));
+        assert!(!dir.join("none.toml").exists());
+        // A bad value names the key and its range.
+        let e = resolve_data(vec![set("data.battery.capacity", "0.1")], &file).unwrap_err();
+        assert!(e.contains("battery.capacity: 0.1 A.h is outside"), "{e}");
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
