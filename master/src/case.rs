@@ -134,9 +134,9 @@ fn style_label(settings: &[Setting]) -> String {
         return "auto".to_owned();
     }
     match last_value(settings, "style_fixed").and_then(|v| v.parse::<f64>().ok()) {
-        Some(x) if x == 0.0 => "eco".to_owned(),
-        Some(x) if x == 0.5 => "normal".to_owned(),
-        Some(x) if x == 1.0 => "sporty".to_owned(),
+        Some(0.0) => "eco".to_owned(),
+        Some(0.5) => "normal".to_owned(),
+        Some(1.0) => "sporty".to_owned(),
         Some(x) => x.to_string(),
         None => "normal".to_owned(),
     }

@@ -236,7 +236,7 @@ fn merge(args: &MergeArgs) -> Result<(), String> {
 /// `hevsim params`: every settable name.
 fn params(args: &ParamsArgs) -> Result<(), String> {
     let fmus = hevsim::case::Fmus::open(&args.fmu_dir.clone().unwrap_or_else(default_fmu_dir))?;
-    let keep = |name: &str| args.filter.as_deref().is_none_or(|f| name.contains(f));
+    let keep = |name: &str| args.filter.as_deref().map_or(true, |f| name.contains(f));
     println!("{:<44} {:>14} {:<8} {:<22} meaning", "name", "default", "unit", "range");
     for (prefix, md) in [("plant", &fmus.plant.description), ("hcu", &fmus.hcu.description)] {
         for v in md.variables.iter().filter(|v| v.causality == "parameter" || v.causality == "input") {

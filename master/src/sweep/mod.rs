@@ -203,7 +203,7 @@ pub fn run_sweep(design_path: &Path, options: &SweepOptions) -> Result<SweepRepo
         old.write_csv(&sweep_path)?;
     }
     let mine: Vec<usize> = (0..design.cases.len())
-        .filter(|i| options.shard.is_none_or(|(k, n)| i % n == k))
+        .filter(|i| options.shard.map_or(true, |(k, n)| i % n == k))
         .filter(|i| !done.contains(i))
         .collect();
     let skipped = design.cases.len() - mine.len();
