@@ -229,8 +229,15 @@ pub fn run_sweep(design_path: &Path, options: &SweepOptions) -> Result<SweepRepo
                     let path = out.join("traces").join(format!("case-{i:05}.csv"));
                     let file = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
                     let mut w = std::io::BufWriter::new(file);
-                    let s = run_case(&fmus, &case, data_file.as_deref(), Some(&mut w))?;
-                    std::io::Write::flush(&mut w).map_err(|e| format!("{}: {e}", path.display()))?;
+                    let s = run_case(&fmus, &case, data_file.as_deref(), Some(&mut w));
+                    let flushed = std::io::Write::flush(&mut w).map_err(|e| format!("{}: {e}", path.display()));
+                    if s.is_err() {
+                        // No trace of a case that did not run through.
+                        drop(w);
+                        let _ = std::fs::remove_file(&path);
+                    }
+                    let s = s?;
+                    flushed?;
                     Ok(s)
                 } else {
                     run_case(&fmus, &case, data_file.as_deref(), None)
