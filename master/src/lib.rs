@@ -11,8 +11,11 @@
 //! - [`summary`]: `summary.json` and the printed table;
 //! - [`study`]: `hevsim study`, the thesis's result chapter as figures and a report;
 //! - [`plot`]: the study's small SVG line-plot writer;
+//! - [`case`]: one case (settings, data overrides, cycle, step) → summary, no files unless asked;
+//! - [`sweep`]: `hevsim sweep` / `hevsim merge`, design sweeps in parallel into one table.
 //! - [`ssp`]: the coupled system as an SSP 1.0 package (writer and reader).
 
+pub mod case;
 pub mod connections;
 pub mod cosim;
 pub mod cycle;
@@ -25,3 +28,4 @@ pub mod plot;
 pub mod ssp;
 pub mod study;
 pub mod summary;
+pub mod sweep;
