@@ -64,7 +64,7 @@ pub fn parse_shard(text: &str) -> Result<(usize, usize), String> {
 
 /// Checks every name the design sets against the FMUs' variables and the data file's
 /// entries; an unknown name gets the nearest names.
-fn check_names(design: &Design, fmus: &Fmus) -> Result<(), String> {
+pub fn check_names(design: &Design, fmus: &Fmus) -> Result<(), String> {
     let entries = hev_data::overrides::entries(hev_data::DEFAULT_TOML, hev_data::DEFAULT_FILE_NAME).map_err(|e| e.0)?;
     let settable = |md: &crate::model_description::ModelDescription, prefix: &str| -> Vec<String> {
         md.variables
@@ -150,7 +150,7 @@ fn write(path: &Path, text: &str) -> Result<(), String> {
 /// The header of `sweep.csv` (lead columns, factors, summary fields; a summary field named
 /// like a factor, such as `cycle` or `style`, is called `summary.NAME`) and the summary
 /// fields in column order.
-fn header(design: &Design) -> Result<(Vec<String>, Vec<String>), String> {
+pub fn header(design: &Design) -> Result<(Vec<String>, Vec<String>), String> {
     let summary = table::summary_columns()?;
     let mut h: Vec<String> = LEAD.iter().map(|s| (*s).to_owned()).collect();
     h.extend(design.columns.iter().cloned());

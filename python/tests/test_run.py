@@ -1,0 +1,131 @@
+"""hevsim.run against the hevsim program, errors, threads."""
+
+import csv
+import io
+import json
+import subprocess
+import threading
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import hevsim
+from conftest import SEGMENT, run_cli, without_wall_times
+
+SETTINGS = {"plant.soc_init": 0.35, "data.battery.capacity": 30.0}
+
+
+def python_run(**kw):
+    """hevsim.run on the test segment; keywords override."""
+    return hevsim.run(**{**SEGMENT, **kw})
+
+
+def test_fmus_come_from_the_wheel(cli_fmu_dir):
+    packed = hevsim.find_fmus()
+    assert packed.parent == Path(hevsim.__file__).resolve().parent
+    for name in ("hev_vehicle.fmu", "hev_hcu.fmu"):
+        assert (packed / name).read_bytes() == (cli_fmu_dir / name).read_bytes()
+
+
+def test_run_equals_the_cli_bit_for_bit(tmp_path, hevsim_bin, cli_fmu_dir):
+    out = tmp_path / "cli"
+    sets = [a for k, v in SETTINGS.items() for a in ("--set", f"{k}={v}")]
+    run_cli(
+        hevsim_bin, cli_fmu_dir, "run", "--cycle", str(SEGMENT["cycle"]), "--stop", "60", "--step", "0.01",
+        "--strategy", "1", "--style", "eco", *sets, "--out", str(out),
+    )
+    r = python_run(strategy=1, style="eco", set=SETTINGS)
+    cli_summary = json.loads((out / "summary.json").read_text())
+    assert without_wall_times(r.summary) == without_wall_times(cli_summary)
+    assert r.summary["cycle"] == "wltc_3b_low" and r.summary["steps"] == 6000
+    # The ICE ran: the comparison covers its states, not only electric driving.
+    assert r.summary["ice_on_time_s"] > 0
+    # results.csv: the same bytes, and the DataFrame holds exactly those numbers.
+    cli_csv = (out / "results.csv").read_text()
+    assert r.results_csv == cli_csv
+    expected = pd.read_csv(out / "results.csv")
+    pd.testing.assert_frame_equal(r.results, expected, check_exact=True)
+    # ... parsed exactly: every cell of a column is the float the text spells.
+    rows = list(csv.DictReader(io.StringIO(cli_csv)))
+    for column in ("soc", "v_veh", "fuel_mass", "w_ice", "t_em"):
+        assert r.results[column].tolist() == [float(row[column]) for row in rows], column
+    assert len(r.results) == 601 and r.results["time"].iloc[-1] == 60.0
+    assert isinstance(r.results["soc"].to_numpy(), np.ndarray) and r.results["soc"].dtype == np.float64
+
+
+def test_packed_cycle_by_name():
+    r = hevsim.run(cycle="wltc_3b_low", stop=2.0, step=0.01)
+    assert r.summary["cycle"] == "wltc_3b_low" and r.summary["duration_s"] == 2.0
+    assert "wltc_3b" in hevsim.cycles()
+
+
+@pytest.mark.parametrize(
+    "settings, names",
+    [
+        ({"plant.no_such_parameter": 1.0}, "no_such_parameter"),
+        ({"plant.soc_init": "half"}, "soc_init = 'half': not a number"),
+        ({"data.battery.capacity": 0.1}, "battery.capacity: 0.1 A.h is outside"),
+        ({"data.battery.no_such_key": 1.0}, "no_such_key"),
+    ],
+)
+def test_bad_parameter_raises_simulation_error_naming_it(settings, names):
+    with pytest.raises(hevsim.SimulationError) as e:
+        python_run(set=settings)
+    assert names in str(e.value)
+
+
+def test_fmu_rejects_a_value_through_its_logger():
+    # soc_init outside [0, 1]: the plant FMU refuses it in initialisation and logs why.
+    with pytest.raises(hevsim.SimulationError) as e:
+        python_run(set={"plant.soc_init": 1.5})
+    assert "soc_init" in str(e.value)
+
+
+def test_other_bad_input():
+    with pytest.raises(hevsim.SimulationError, match="no such file"):
+        hevsim.run(cycle="no_such_cycle")
+    with pytest.raises(hevsim.SimulationError, match="style 'fast'"):
+        hevsim.run(style="fast")
+    with pytest.raises(hevsim.SimulationError, match="must be a positive time"):
+        python_run(step=-1.0)
+    with pytest.raises(hevsim.SimulationError, match="not found"):
+        python_run(fmu_dir="/nonexistent")
+
+
+def test_four_threads_equal_one_run():
+    alone = python_run(strategy=1, set={"plant.soc_init": 0.35})
+    outcomes = [None] * 4
+
+    def work(i):
+        outcomes[i] = python_run(strategy=1, set={"plant.soc_init": 0.35})
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for r in outcomes:
+        assert r is not None
+        assert r.results_csv == alone.results_csv
+        assert without_wall_times(r.summary) == without_wall_times(alone.summary)
+
+
+def test_pcs_plan_equals_the_cli(tmp_path, hevsim_bin, cli_fmu_dir):
+    cycle = SEGMENT["cycle"]
+    out = tmp_path / "pcs"
+    p = subprocess.run(
+        [str(hevsim_bin), "pcs", "--cycle", str(cycle), "--grid", "41", "--soc-init", "0.32", "--out", str(out)],
+        capture_output=True, text=True,
+    )
+    assert p.returncode == 0, p.stderr
+    plan = hevsim.pcs(cycle=cycle, grid=41, soc_init=0.32)
+    cli = json.loads((out / "summary.json").read_text())
+    solve = "solve_time_s"  # wall clock
+    assert {k: v for k, v in plan.summary.items() if k != solve} == {k: v for k, v in cli.items() if k != solve}
+    assert plan.summary["ice_starts"] > 0 and len(plan.schedule) == plan.summary["steps"] + 1
+    expected = pd.read_csv(out / "schedule.csv")
+    pd.testing.assert_frame_equal(plan.schedule, expected, check_exact=True)
+    with pytest.raises(hevsim.SimulationError, match="pcs.soc_grid|grid"):
+        hevsim.pcs(cycle=cycle, grid=1)
