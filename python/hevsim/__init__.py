@@ -6,7 +6,7 @@ API), without a subprocess::
     import hevsim
     r = hevsim.run(cycle="wltc_3b_low", strategy=1, style="eco", set={"plant.soc_init": 0.6})
     print(r.summary["fuel_l_per_100km"])
-    r.results.plot(x="time", y="soc")
+    print(r.results[["time", "v_veh", "soc"]].describe())
     table = hevsim.sweep("data/designs/wltc16.toml", jobs=2)
 
 ``hevsim.dask.sweep(design, client)`` runs a design's cases on a Dask cluster
