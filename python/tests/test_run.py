@@ -129,3 +129,16 @@ def test_pcs_plan_equals_the_cli(tmp_path, hevsim_bin, cli_fmu_dir):
     pd.testing.assert_frame_equal(plan.schedule, expected, check_exact=True)
     with pytest.raises(hevsim.SimulationError, match="pcs.soc_grid|grid"):
         hevsim.pcs(cycle=cycle, grid=1)
+
+
+def test_the_gil_is_released_while_running():
+    # While a run co-simulates in a thread, this thread keeps executing Python: with the GIL
+    # held for the run it would get through a handful of iterations (only around the call),
+    # released it gets through them all the time the run takes.
+    worker = threading.Thread(target=python_run)
+    iterations = 0
+    worker.start()
+    while worker.is_alive():
+        iterations += 1
+    worker.join()
+    assert iterations > 100_000, iterations
