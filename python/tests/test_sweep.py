@@ -82,7 +82,8 @@ def test_bad_design_raises(tmp_path):
 
 
 def test_dask_sweep_equals_the_local_sweep(design, local):
-    distributed = pytest.importorskip("distributed")
+    import distributed
+
     import hevsim.dask
 
     table, local_wall = local
