@@ -7,8 +7,8 @@
 //!   step and SOC grid node. It does not depend on the initial SOC.
 //! - Initialisation (the `soc` input known): the forward pass from the actual SOC gives the
 //!   planned SOC trajectory (output `pcs_soc_plan`). A target that the cycle cannot reach
-//!   (the SOC ends higher even with the ICE never on) is reported as a warning, and the
-//!   plan ends at the lowest reachable SOC.
+//!   is reported as a warning naming the reachable end (`hev_pcs::verdict`, the same as
+//!   `hevsim pcs`), and the plan ends there.
 //! - Run time, once per PCS step k (length `pcs_dt`): the DP's policy ζ*(k, χ) is evaluated
 //!   at the *measured* SOC χ (`DpSolver::decide`), so that the schedule corrects the
 //!   difference between the quasistatic model and the vehicle instead of drifting from the
@@ -75,37 +75,15 @@ impl Pcs {
     }
 
     /// The forward pass from the actual `soc` at `t0`: the run-time memory with the planned
-    /// SOC, the plan's first decision, and a warning when the final SOC stays above the
-    /// target window.
+    /// SOC, the plan's first decision, and the verdict's warning when the final SOC misses
+    /// the target window.
     pub fn plan(&self, soc: f64, t0: f64) -> Result<(PcsRun, bool, Option<String>), String> {
         let mut options = self.options.clone();
         options.soc_init = soc;
-        let plan = self
-            .solver
-            .forward(&self.model, &self.profile, &options)
-            .map_err(|e| format!("PCS over '{}' from SOC {soc}: {e}", self.cycle_name))?;
-        let warning = (plan.final_soc > options.soc_final + options.final_tolerance).then(|| {
-            let all_electric = vec![false; self.profile.len()];
-            let why = match self.model.simulate(&self.profile, &all_electric, soc) {
-                Ok(t) if t.final_soc > options.soc_final + options.final_tolerance => format!(
-                    "the cycle needs too little energy to use the battery down to it from SOC {soc}: all-electric \
-                     driving ends at {:.4}",
-                    t.final_soc
-                ),
-                _ => {
-                    let cell = (self.model.soc_max - self.model.soc_min) / (options.grid.max(2) - 1) as f64;
-                    format!(
-                        "with {} SOC points (a cell is {cell:.4} SOC) the plan keeps about a cell above SOC_min \
-                         while the ICE is off; raise pcs_soc_grid (256 points reach the target window)",
-                        options.grid
-                    )
-                }
-            };
-            format!(
-                "PCS over '{}': the planned SOC ends at {:.4}, above the target {} ± {}: {why}",
-                self.cycle_name, plan.final_soc, options.soc_final, options.final_tolerance
-            )
-        });
+        let (plan, verdict) =
+            hev_pcs::forward_with_verdict(&self.solver, &self.model, &self.profile, &options, &hev_pcs::HCU_OPTIONS)
+                .map_err(|e| format!("PCS over '{}' from SOC {soc}: {e}", self.cycle_name))?;
+        let warning = verdict.map(|w| format!("PCS over '{}': {w}", self.cycle_name));
         let first = plan.schedule.first().copied().unwrap_or(false);
         Ok((PcsRun { plan_soc: plan.soc, t0, step: None, ice_on: options.ice_initially_on }, first, warning))
     }

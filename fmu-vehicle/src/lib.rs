@@ -57,6 +57,31 @@ impl Vehicle {
     }
 }
 
+/// The values of the `ice_state` output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum IceStateOutput {
+    Off = 0,
+    Starting = 1,
+    Running = 2,
+    Stopping = 3,
+}
+
+impl IceStateOutput {
+    /// The ICE's state from the ignition command, the engine's `running` flag (ignition on
+    /// and ω ≥ ω_tow at the last step) and the crankshaft speed: at rest means below the
+    /// speed under which the drag is regularised to zero
+    /// ([`hev_plant::components::ice::DRAG_SPEED_REGULARISATION`]).
+    pub fn of(ignition: bool, running: bool, omega_ice: f64) -> Self {
+        let turning = omega_ice.abs() >= hev_plant::components::ice::DRAG_SPEED_REGULARISATION;
+        match (ignition, running, turning) {
+            (true, true, _) => IceStateOutput::Running,
+            (true, false, _) => IceStateOutput::Starting,
+            (false, _, true) => IceStateOutput::Stopping,
+            (false, _, false) => IceStateOutput::Off,
+        }
+    }
+}
+
 /// The plant inputs from the FMU's input variables.
 fn inputs(io: &Values) -> PlantInputs {
     PlantInputs {
@@ -102,6 +127,7 @@ impl Vehicle {
         io[PITCH] = s.chassis.pitch;
         io[SLIP_FRONT] = last.slip_front;
         io[SLIP_REAR] = last.slip_rear;
+        io[ICE_STATE] = IceStateOutput::of(io[ICE_ON], s.ice.running, s.omega_ice) as i32;
     }
 }
 
@@ -150,6 +176,7 @@ impl Model for Vehicle {
 
     fn initialize(&self, _t0: f64, io: &mut Values, _log: &Logger) -> Result<PlantState, ModelError> {
         let state = self.plant.initial_state(self.soc_init, self.v_init, io[V_CYCLE]);
+        io[BAT_ENERGY_NOMINAL] = self.data.battery_energy_nominal();
         self.write_outputs(&state, io);
         Ok(state)
     }

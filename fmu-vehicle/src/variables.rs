@@ -46,6 +46,14 @@ pub const VARIABLES: &[Variable] = &[
         .start(0.0)
         .unit("A")
         .range(0.0, 2000.0),
+    // --- calculated parameters -----------------------------------------------------------
+    Variable::real(
+        "bat_energy_nominal",
+        CalculatedParameter,
+        "Nominal battery energy the plant runs with: nominal voltage x capacity (battery.capacity of the data file, \
+         or bat_capacity), E_bat,nominal",
+    )
+    .unit("J"),
     // --- inputs: drive cycle and open-loop pedals ---------------------------------------
     Variable::real("v_cycle", Input, "Drive-cycle speed the driver follows (driver_mode 0)")
         .unit("m/s")
@@ -85,6 +93,14 @@ pub const VARIABLES: &[Variable] = &[
     Variable::real("pitch", Output, "Body pitch angle, positive nose down").unit("rad"),
     Variable::real("slip_front", Output, "Longitudinal slip of the front (driven) tyres").unit("1"),
     Variable::real("slip_rear", Output, "Longitudinal slip of the rear tyres").unit("1"),
+    Variable::integer(
+        "ice_state",
+        Output,
+        "ICE state: 0 = off (no ignition, at rest), 1 = starting (ignition on, cranked by the EG below the tow \
+         speed), 2 = running (ignition on at or above the tow speed; fuelled unless in fuel cut-off), 3 = stopping \
+         (ignition off, still turning)",
+    )
+    .range(0.0, 3.0),
 ];
 
 pub const PARAM_FILE: StringVar = string_var(VARIABLES, "param_file");
@@ -99,6 +115,7 @@ pub const BAT_POWER_CHARGE_MAX: RealVar = real_var(VARIABLES, "bat_power_charge_
 pub const BAT_POWER_DISCHARGE_MAX: RealVar = real_var(VARIABLES, "bat_power_discharge_max");
 pub const BAT_CURRENT_CHARGE_MAX: RealVar = real_var(VARIABLES, "bat_current_charge_max");
 pub const BAT_CURRENT_DISCHARGE_MAX: RealVar = real_var(VARIABLES, "bat_current_discharge_max");
+pub const BAT_ENERGY_NOMINAL: RealVar = real_var(VARIABLES, "bat_energy_nominal");
 
 pub const V_CYCLE: RealVar = real_var(VARIABLES, "v_cycle");
 pub const GRADE: RealVar = real_var(VARIABLES, "grade");
@@ -135,3 +152,4 @@ pub const A_SEAT_Z: RealVar = real_var(VARIABLES, "a_seat_z");
 pub const PITCH: RealVar = real_var(VARIABLES, "pitch");
 pub const SLIP_FRONT: RealVar = real_var(VARIABLES, "slip_front");
 pub const SLIP_REAR: RealVar = real_var(VARIABLES, "slip_rear");
+pub const ICE_STATE: IntegerVar = integer_var(VARIABLES, "ice_state");

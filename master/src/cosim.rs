@@ -114,6 +114,45 @@ pub struct Totals {
     /// metrics.
     pub seat_x: Vec<f64>,
     pub seat_z: Vec<f64>,
+    /// Time of the largest speed error |v_cycle − v_veh| [s].
+    pub speed_error_max_time: f64,
+    /// The largest amount by which the speed error left the tolerance band
+    /// [`speed_tolerance`] [m/s] (≤ 0: never), its time [s], and the time spent outside [s].
+    pub speed_band_excess_max: f64,
+    pub speed_band_excess_time: f64,
+    pub time_outside_speed_band: f64,
+    /// The plant's nominal battery energy E_bat,nominal [J] as it ran (its calculated
+    /// parameter `bat_energy_nominal`: data file and `bat_capacity`); `None` for a plant
+    /// without it.
+    pub bat_energy_nominal: Option<f64>,
+    /// With the PCS (HCU strategy 2): the planned SOC at the end of the run
+    /// (`pcs_soc_plan`), and the largest |soc − pcs_soc_plan| with its time [s].
+    pub pcs_plan: Option<PlanDeviation>,
+    /// The distinct warnings both FMUs logged, prefixed with the instance name.
+    pub warnings: Vec<String>,
+}
+
+/// Speed tolerance of a followed cycle: ±2 km/h [m/s], the speed-trace tolerance of UN GTR
+/// No. 15 (WLTP) Annex 6 (±2.0 km/h about the trace, within ±1.0 s of the point in time).
+pub const SPEED_TOLERANCE: f64 = 2.0 / 3.6;
+/// Time tolerance of the same rule [s].
+pub const TIME_TOLERANCE: f64 = 1.0;
+/// Relative distance error a followed cycle stays within (|d − d_cycle| / d_cycle).
+pub const DISTANCE_TOLERANCE: f64 = 0.01;
+
+/// The speed error a vehicle that follows the cycle within the GTR 15 band may show where
+/// the cycle accelerates at `a_cycle` [m/s²]: the band's ±2 km/h plus what the trace
+/// changes in ±1 s, taken at the current slope: 2 km/h + 1 s × |a_cycle| [m/s].
+pub fn speed_tolerance(a_cycle: f64) -> f64 {
+    SPEED_TOLERANCE + TIME_TOLERANCE * a_cycle.abs()
+}
+
+/// How far a run with the PCS strayed from the planned SOC.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PlanDeviation {
+    pub soc_planned_at_end: f64,
+    pub deviation_max: f64,
+    pub deviation_max_time: f64,
 }
 
 /// One direction of the exchange, grouped by type: VRs to read and write and a buffer.
@@ -253,6 +292,11 @@ impl OutputSet {
     }
 }
 
+/// The last columns of `results.csv`: what the cycle prescribes at the row's time — the
+/// target speed fed to the plant's input `v_cycle` [m/s] and the speed limit fed to the
+/// controller's input `v_limit` [m/s].
+pub const STIMULUS_COLUMNS: [&str; 2] = ["v_cycle", "v_limit"];
+
 /// Value references the master reads every step for the summary.
 struct Probes {
     plant_real: [u32; 7], // v_veh, p_bat, soc, fuel_mass, i_bat, a_seat_x, a_seat_z
@@ -262,6 +306,8 @@ struct Probes {
     plant_grade: u32,
     plant_pedals: [u32; 2],
     hcu_v_limit: u32,
+    /// `pcs_soc_plan`, probed only when the HCU runs strategy 2.
+    hcu_pcs_soc_plan: Option<u32>,
 }
 
 fn vr_of(md: &ModelDescription, name: &str) -> Result<u32, String> {
@@ -352,6 +398,7 @@ impl CoSimulation {
             plant_grade: vr_of(&plant_md, "grade")?,
             plant_pedals: [vr_of(&plant_md, "pedal_acc_in")?, vr_of(&plant_md, "pedal_brake_in")?],
             hcu_v_limit: vr_of(&hcu_md, "v_limit")?,
+            hcu_pcs_soc_plan: None,
         };
         let mut sim = CoSimulation {
             to_hcu: Transfer::new(&links, Side::Plant),
@@ -380,12 +427,26 @@ impl CoSimulation {
         }
         sim.plant.exit_initialization_mode()?;
         sim.hcu.exit_initialization_mode()?;
+        if let (Some(strategy), Some(plan)) = (sim.hcu_md.variable("strategy"), sim.hcu_md.variable("pcs_soc_plan")) {
+            let mut value = [0];
+            sim.hcu.get_integer(&[strategy.value_reference], &mut value)?;
+            sim.probes.hcu_pcs_soc_plan = (value[0] == 2).then_some(plan.value_reference);
+        }
         Ok(sim)
     }
 
-    /// Names of the results columns after `time`.
+    /// Names of the results columns after `time`: every output of the plant, then of the
+    /// controller, then [`STIMULUS_COLUMNS`].
     pub fn output_names(&self) -> Vec<String> {
-        self.plant_out.names.iter().chain(&self.hcu_out.names).cloned().collect()
+        let stimulus = STIMULUS_COLUMNS.iter().map(|c| (*c).to_owned());
+        self.plant_out.names.iter().chain(&self.hcu_out.names).cloned().chain(stimulus).collect()
+    }
+
+    /// The distinct warnings both FMUs logged so far.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut all = self.plant.warnings();
+        all.extend(self.hcu.warnings());
+        all
     }
 
     fn feed(&mut self, d: Drive) -> Result<(), String> {
@@ -425,6 +486,12 @@ impl CoSimulation {
         totals.soc_min = probe[2];
         totals.soc_max = probe[2];
         totals.quick_restart_p_bat_min = f64::INFINITY;
+        if let Some(v) = self.plant_md.variable("bat_energy_nominal") {
+            let mut e = [0.0];
+            self.plant.get_real(&[v.value_reference], &mut e)?;
+            totals.bat_energy_nominal = Some(e[0]);
+        }
+        let mut plan = self.probes.hcu_pcs_soc_plan.map(|vr| (vr, PlanDeviation::default()));
         let mut ice_was_on = false;
         let mut ice_stopped_at = f64::NEG_INFINITY;
         let mut drive = stimulus.at(0.0);
@@ -432,7 +499,7 @@ impl CoSimulation {
         for k in 0..=n {
             let t = k as f64 * h;
             if k % every == 0 {
-                self.record(t, results).map_err(io)?;
+                self.record(t, drive, results).map_err(io)?;
             }
             if k == n {
                 break;
@@ -477,7 +544,18 @@ impl CoSimulation {
             let next = stimulus.at((k + 1) as f64 * h);
             let err = next.v_cycle - probe[0];
             totals.speed_error_sq_integral += err * err * h;
-            totals.speed_error_max = totals.speed_error_max.max(err.abs());
+            if err.abs() > totals.speed_error_max {
+                totals.speed_error_max = err.abs();
+                totals.speed_error_max_time = t + h;
+            }
+            let excess = err.abs() - speed_tolerance((next.v_cycle - drive.v_cycle) / h);
+            if excess > 0.0 {
+                totals.time_outside_speed_band += h;
+            }
+            if excess > totals.speed_band_excess_max {
+                totals.speed_band_excess_max = excess;
+                totals.speed_band_excess_time = t + h;
+            }
             totals.distance_cycle += 0.5 * (drive.v_cycle + next.v_cycle) * h;
             drive = next;
             if probe[1] > 0.0 {
@@ -493,6 +571,15 @@ impl CoSimulation {
             totals.soc_max = totals.soc_max.max(probe[2]);
             totals.seat_x.push(probe[5]);
             totals.seat_z.push(probe[6]);
+            if let Some((vr, deviation)) = plan.as_mut() {
+                let mut planned = [0.0];
+                self.hcu.get_real(&[*vr], &mut planned)?;
+                deviation.soc_planned_at_end = planned[0];
+                if (probe[2] - planned[0]).abs() > deviation.deviation_max {
+                    deviation.deviation_max = (probe[2] - planned[0]).abs();
+                    deviation.deviation_max_time = t + h;
+                }
+            }
             if let Some(vr) = self.probes.hcu_ice_on {
                 let mut on = [0];
                 self.hcu.get_boolean(&[vr], &mut on)?;
@@ -522,12 +609,14 @@ impl CoSimulation {
         let mut d = [0.0];
         self.plant.get_real(&[self.probes.plant_distance], &mut d)?;
         totals.distance = d[0];
+        totals.pcs_plan = plan.map(|(_, deviation)| deviation);
         self.plant.terminate()?;
         self.hcu.terminate()?;
+        totals.warnings = self.warnings();
         Ok(totals)
     }
 
-    fn record(&mut self, t: f64, out: &mut impl Write) -> std::io::Result<()> {
+    fn record(&mut self, t: f64, drive: Drive, out: &mut impl Write) -> std::io::Result<()> {
         let read = self.plant_out.read(&mut self.plant).and_then(|_| self.hcu_out.read(&mut self.hcu));
         if let Err(e) = read {
             return Err(std::io::Error::other(e));
@@ -535,7 +624,28 @@ impl CoSimulation {
         write!(out, "{t:?}")?;
         self.plant_out.write_row(out)?;
         self.hcu_out.write_row(out)?;
-        writeln!(out)
+        writeln!(out, ",{:?},{:?}", drive.v_cycle.max(0.0), drive.v_limit.max(0.0))
+    }
+
+    /// A Real variable of the plant (any causality), e.g. a parameter after initialisation.
+    pub fn plant_real(&mut self, name: &str) -> Result<f64, String> {
+        let mut v = [0.0];
+        self.plant.get_real(&[vr_of(&self.plant_md, name)?], &mut v)?;
+        Ok(v[0])
+    }
+
+    /// A Real variable of the controller.
+    pub fn hcu_real(&mut self, name: &str) -> Result<f64, String> {
+        let mut v = [0.0];
+        self.hcu.get_real(&[vr_of(&self.hcu_md, name)?], &mut v)?;
+        Ok(v[0])
+    }
+
+    /// An Integer variable of the controller.
+    pub fn hcu_integer(&mut self, name: &str) -> Result<i32, String> {
+        let mut v = [0];
+        self.hcu.get_integer(&[vr_of(&self.hcu_md, name)?], &mut v)?;
+        Ok(v[0])
     }
 
     /// The plant's model description.

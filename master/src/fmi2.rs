@@ -53,6 +53,19 @@ impl LogBook {
         self.messages.lock().map(|m| m.clone()).unwrap_or_default()
     }
 
+    /// The distinct warnings (status fmi2Warning) so far, in the order first logged (an FMU
+    /// may log the same warning more than once, e.g. when its initial values are computed
+    /// again in initialisation mode).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut distinct: Vec<String> = Vec::new();
+        for m in self.messages().into_iter().filter(|m| m.status == FMI2_WARNING) {
+            if !distinct.contains(&m.message) {
+                distinct.push(m.message);
+            }
+        }
+        distinct
+    }
+
     /// The last few messages with status warning or worse, one per line.
     pub fn recent_problems(&self) -> String {
         let all = self.messages();
@@ -64,6 +77,33 @@ impl LogBook {
             .map(|m| format!("  [{}] {}", m.category, m.message))
             .collect();
         problems.into_iter().rev().collect::<Vec<_>>().join("\n")
+    }
+}
+
+/// The error of a failed FMI call: what the FMU said (its last error, or the last warning
+/// when it logged no error), then its other recent problems; a call that failed without any
+/// message says so.
+fn failure(who: &str, what: &str, status: c_int, log: &LogBook) -> String {
+    let messages = log.messages();
+    let reason = messages
+        .iter()
+        .rev()
+        .find(|m| m.status >= FMI2_ERROR)
+        .or_else(|| messages.iter().rev().find(|m| m.status >= FMI2_WARNING));
+    match reason {
+        Some(m) => {
+            let recent = log.recent_problems();
+            let others: Vec<&str> = recent.lines().filter(|l| !l.ends_with(m.message.as_str())).collect();
+            let mut text = format!("{who}: {what} failed (status {status}): {}", m.message);
+            if !others.is_empty() {
+                text.push_str("\n  the FMU also logged:\n");
+                text.push_str(&others.join("\n"));
+            }
+            text
+        }
+        None => {
+            format!("{who}: {what} failed (status {status}) and the FMU logged no reason (rerun with --debug-logging)")
+        }
     }
 }
 
@@ -135,6 +175,7 @@ fmi_functions! {
     set_integer: b"fmi2SetInteger" => unsafe extern "C" fn(Component, *const u32, usize, *const c_int) -> c_int;
     set_boolean: b"fmi2SetBoolean" => unsafe extern "C" fn(Component, *const u32, usize, *const c_int) -> c_int;
     set_string: b"fmi2SetString" => unsafe extern "C" fn(Component, *const u32, usize, *const *const c_char) -> c_int;
+    set_debug_logging: b"fmi2SetDebugLogging" => unsafe extern "C" fn(Component, c_int, usize, *const *const c_char) -> c_int;
     do_step: b"fmi2DoStep" => unsafe extern "C" fn(Component, f64, f64, c_int) -> c_int;
 }
 
@@ -169,6 +210,12 @@ pub struct Instance {
 
 /// Status codes at or above this are failures.
 const FMI2_ERROR: c_int = 3;
+/// `fmi2Warning`.
+const FMI2_WARNING: c_int = 1;
+/// The log category of warnings that the master always switches on, so that a warning
+/// reaches the user without `--debug-logging` (the FMUs of this project declare it; an FMU
+/// that does not simply refuses the call, which the master ignores).
+const WARNING_CATEGORY: &CStr = c"logStatusWarning";
 
 impl Instance {
     /// `fmi2Instantiate` for co-simulation.
@@ -198,14 +245,27 @@ impl Instance {
             )
         };
         if component.is_null() {
-            return Err(format!("{}: fmi2Instantiate failed\n{}", lib.path, log.recent_problems()));
+            return Err(failure(&lib.path, "fmi2Instantiate", FMI2_ERROR, &log));
         }
-        Ok(Instance { lib, component, name: name.to_owned(), log, _callbacks: callbacks })
+        let instance = Instance { lib, component, name: name.to_owned(), log, _callbacks: callbacks };
+        if !logging_on {
+            let categories = [WARNING_CATEGORY.as_ptr()];
+            // SAFETY: live component; one valid C string that outlives the call. A refusal
+            // (an FMU without that category) only means its warnings stay unlogged.
+            let _ =
+                unsafe { (instance.lib.functions.set_debug_logging)(instance.component, 1, 1, categories.as_ptr()) };
+        }
+        Ok(instance)
+    }
+
+    /// The distinct warnings this instance logged, each prefixed with the instance name.
+    pub fn warnings(&self) -> Vec<String> {
+        self.log.warnings().into_iter().map(|w| format!("{}: {w}", self.name)).collect()
     }
 
     fn check(&self, what: &str, status: c_int) -> Result<(), String> {
         if status >= FMI2_ERROR {
-            Err(format!("{}: {what} returned status {status}\n{}", self.name, self.log.recent_problems()))
+            Err(failure(&self.name, what, status, &self.log))
         } else {
             Ok(())
         }

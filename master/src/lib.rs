@@ -9,7 +9,8 @@
 //! - [`manoeuvre`]: the thesis's open-loop manoeuvres;
 //! - [`summary`]: `summary.json` and the printed table;
 //! - [`study`]: `hevsim study`, the thesis's result chapter as figures and a report;
-//! - [`plot`]: the study's small SVG line-plot writer.
+//! - [`plot`]: the study's small SVG line-plot writer;
+//! - [`traces`]: `hevsim plot`, the traces of runs overlaid.
 
 pub mod connections;
 pub mod cosim;
@@ -20,3 +21,4 @@ pub mod model_description;
 pub mod plot;
 pub mod study;
 pub mod summary;
+pub mod traces;

@@ -45,11 +45,19 @@ struct RunArgs {
     /// Operating strategy of the controller: 0 initial layout, 1 driveability, 2 with PCS.
     #[arg(long, default_value_t = 0)]
     strategy: i32,
-    /// Driving style.
+    /// Driving style of strategies 1 and 2. Strategy 0 (the initial layout) has no driving
+    /// styles: a style other than auto is ignored there, with a warning.
     #[arg(long, value_enum, default_value_t = Style::Auto)]
     style: Style,
-    /// Set a parameter or input: NAME=VALUE, NAME found in the plant then the controller,
-    /// or plant.NAME / hcu.NAME. Repeatable.
+    /// Vehicle data file (TOML, the format of data/hev_default.toml) for both FMUs: sets
+    /// param_file of the plant and of the controller, so that both run the same vehicle.
+    /// Data-file entries are changed in such a file.
+    #[arg(long, value_name = "FILE")]
+    data: Option<PathBuf>,
+    /// Set an FMU parameter or input: NAME=VALUE, NAME found in the plant then the controller,
+    /// or plant.NAME / hcu.NAME (e.g. bat_capacity=29.1, hcu.pcs_soc_grid=256). Repeatable.
+    /// param_file=FILE is --data FILE (both FMUs); a run whose two FMUs would read different
+    /// data files is refused.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
     /// Communication step [s].
@@ -87,6 +95,9 @@ enum Command {
     /// Plan the ICE on/off schedule of the predictive charging strategy over a cycle
     /// (dynamic programming on the quasistatic model): writes schedule.csv and summary.json.
     Pcs(PcsArgs),
+    /// Draw the traces of one or more runs (their results.csv) over time as an SVG, one panel
+    /// per column, the runs overlaid: hevsim plot out/a out/b --columns v_veh,soc
+    Plot(PlotArgs),
     /// Rerun the thesis's result chapter (manoeuvres, cycle comparison, component proposal)
     /// and write figures (SVG), per-run data and report.md / report.html to a folder.
     Study(StudyArgs),
@@ -118,9 +129,48 @@ struct PcsArgs {
     /// Start penalty [kg of fuel per ICE start] (default [pcs].start_penalty).
     #[arg(long)]
     start_penalty: Option<f64>,
+    /// Vehicle data file; default data/hev_default.toml.
+    #[arg(long, value_name = "FILE")]
+    data: Option<PathBuf>,
     /// Output folder; default out/pcs-<cycle>.
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Clone, Debug)]
+struct PlotArgs {
+    /// Run folders (each with results.csv) or results CSV files.
+    #[arg(required = true)]
+    runs: Vec<PathBuf>,
+    /// Columns to draw, comma-separated (v_veh also draws the cycle's v_cycle dashed);
+    /// default v_veh,soc,w_ice,p_bat,fuel_mass.
+    #[arg(long, value_delimiter = ',')]
+    columns: Vec<String>,
+    /// Output SVG; default plot.svg in the first run folder.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// `hevsim plot`: the traces of runs as an SVG.
+fn plot(args: &PlotArgs) -> Result<(), String> {
+    let runs = args.runs.iter().map(|p| hevsim::traces::Results::read(p)).collect::<Result<Vec<_>, _>>()?;
+    let columns: Vec<String> = if args.columns.is_empty() {
+        hevsim::traces::DEFAULT_COLUMNS.iter().map(|c| (*c).to_owned()).collect()
+    } else {
+        args.columns.iter().map(|c| c.trim().to_owned()).filter(|c| !c.is_empty()).collect()
+    };
+    let figure = hevsim::traces::figure(&runs, &columns)?;
+    let out = args.out.clone().unwrap_or_else(|| {
+        let first = &args.runs[0];
+        if first.is_dir() {
+            first.join("plot.svg")
+        } else {
+            first.with_extension("svg")
+        }
+    });
+    std::fs::write(&out, figure.to_svg()).map_err(|e| format!("{}: {e}", out.display()))?;
+    println!("  {:<24} {}", "written", out.display());
+    Ok(())
 }
 
 #[derive(clap::Args, Clone, Debug)]
@@ -173,7 +223,7 @@ fn study(args: &StudyArgs) -> Result<(), String> {
 fn pcs(args: &PcsArgs) -> Result<(), String> {
     let path = args.cycle.clone().unwrap_or_else(|| project_root().join("cycles").join("wltc_3b.csv"));
     let cycle = hev_cycle::Cycle::from_csv_file(&path).map_err(|e| e.to_string())?;
-    let data = hev_data::VehicleData::default_data().map_err(|e| e.0)?;
+    let data = vehicle_data(args.data.as_deref())?;
     let mut options = hev_pcs::PlanOptions::new(args.soc_init);
     options.grid = args.grid;
     options.soc_final = args.soc_final;
@@ -183,7 +233,8 @@ fn pcs(args: &PcsArgs) -> Result<(), String> {
         Style::Sporty => 1.0,
         _ => 0.5,
     };
-    let plan = hev_pcs::plan_cycle(&data, &cycle, &options, None).map_err(|e| format!("{}: {e}", path.display()))?;
+    let (plan, warning) = hev_pcs::plan_cycle_verdict(&data, &cycle, &options, None, &hev_pcs::HEVSIM_PCS_OPTIONS)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("pcs-{}", cycle.name())));
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let write = |name: &str, text: String| {
@@ -191,10 +242,38 @@ fn pcs(args: &PcsArgs) -> Result<(), String> {
         std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))
     };
     write("schedule.csv", plan.schedule_csv())?;
-    let summary = plan.summary_json(data.fuel.density.value);
-    write("summary.json", summary.clone())?;
-    print!("{summary}");
+    let target = args.soc_final.unwrap_or(data.pcs.soc_final.value);
+    let report = hevsim::summary::PcsReport::new(
+        cycle.name(),
+        cycle.distance(),
+        args.soc_init,
+        target,
+        &plan,
+        data.fuel.density.value,
+        warning,
+    );
+    let mut json: serde_json::Value =
+        serde_json::from_str(&plan.summary_json(data.fuel.density.value)).map_err(|e| e.to_string())?;
+    if let (serde_json::Value::Object(map), Ok(serde_json::Value::Object(extra))) =
+        (&mut json, serde_json::to_value(&report))
+    {
+        map.extend(extra);
+    }
+    write("summary.json", serde_json::to_string_pretty(&json).map_err(|e| e.to_string())? + "\n")?;
+    print!("{}", report.table());
+    if let Some(w) = &report.warning {
+        eprintln!("hevsim: warning: {w}");
+    }
+    println!("  {:<24} {}, {}", "written", out.join("schedule.csv").display(), out.join("summary.json").display());
     Ok(())
+}
+
+/// The vehicle data of a file, or the default vehicle.
+fn vehicle_data(file: Option<&std::path::Path>) -> Result<hev_data::VehicleData, String> {
+    match file {
+        Some(p) => hev_data::VehicleData::from_file(p).map_err(|e| e.0),
+        None => hev_data::VehicleData::default_data().map_err(|e| e.0),
+    }
 }
 
 /// The workspace folder this program was built from, or the current folder.
@@ -218,13 +297,13 @@ fn default_fmu_dir() -> PathBuf {
     }
 }
 
-/// The FMU settings of a run; `cycle` is the run's drive cycle (handed to the PCS with
-/// strategy 2 unless `pcs_cycle_file` is set explicitly).
-fn settings(args: &RunArgs, cycle: Option<&std::path::Path>) -> Result<Vec<Setting>, String> {
+/// The FMU settings of a run and the vehicle data file both FMUs read (`None`: the
+/// default); `cycle` is the run's drive cycle (handed to the PCS with strategy 2 unless
+/// `pcs_cycle_file` is set explicitly). `param_file` without a prefix and `--data` set both
+/// FMUs' `param_file`; a run whose FMUs would read different data files is refused.
+fn settings(args: &RunArgs, cycle: Option<&std::path::Path>) -> Result<(Vec<Setting>, Option<PathBuf>), String> {
     let mut out = vec![Setting { name: "hcu.strategy".into(), value: args.strategy.to_string() }];
-    let pcs_file_set =
-        args.set.iter().any(|s| s.split('=').next().is_some_and(|n| n.trim().ends_with("pcs_cycle_file")));
-    if args.strategy == 2 && !pcs_file_set {
+    if args.strategy == 2 && !run_settings_name_set(args, "pcs_cycle_file") {
         let Some(path) = cycle else {
             return Err("--strategy 2 plans over a drive cycle: run it with --cycle FILE (a manoeuvre has no cycle), \
                         or --set pcs_cycle_file=FILE"
@@ -248,15 +327,59 @@ fn settings(args: &RunArgs, cycle: Option<&std::path::Path>) -> Result<Vec<Setti
     if cycle.is_none() {
         out.push(Setting { name: "plant.driver_mode".into(), value: "1".into() });
     }
+    let both_data_files = |file: &str| -> Result<Vec<Setting>, String> {
+        let path = std::path::absolute(file).map_err(|e| format!("{file}: {e}"))?.display().to_string();
+        Ok(vec![
+            Setting { name: "plant.param_file".into(), value: path.clone() },
+            Setting { name: "hcu.param_file".into(), value: path },
+        ])
+    };
+    if let Some(file) = &args.data {
+        out.extend(both_data_files(&file.display().to_string())?);
+    }
     for s in &args.set {
         let (name, value) = s.split_once('=').ok_or_else(|| format!("--set {s}: expected NAME=VALUE"))?;
-        out.push(Setting { name: name.trim().to_owned(), value: value.trim().to_owned() });
+        let (name, value) = (name.trim(), value.trim());
+        if name == "param_file" {
+            out.extend(both_data_files(value)?);
+        } else {
+            out.push(Setting { name: name.to_owned(), value: value.to_owned() });
+        }
     }
-    Ok(out)
+    let data_file = common_data_file(&out)?;
+    Ok((out, data_file))
 }
 
-fn fuel_data() -> Result<FuelData, String> {
-    let data = hev_data::VehicleData::default_data().map_err(|e| e.0)?;
+/// The data file both FMUs read (the last `plant.param_file` and `hcu.param_file` of the
+/// settings; `None` or empty: the default); an error when they differ.
+fn common_data_file(settings: &[Setting]) -> Result<Option<PathBuf>, String> {
+    let last = |side: &str| {
+        settings
+            .iter()
+            .rev()
+            .find(|s| s.name == format!("{side}.param_file"))
+            .map(|s| s.value.clone())
+            .unwrap_or_default()
+    };
+    let (plant, hcu) = (last("plant"), last("hcu"));
+    let same = plant == hcu
+        || (!plant.is_empty()
+            && !hcu.is_empty()
+            && std::path::absolute(&plant).ok().is_some_and(|p| std::path::absolute(&hcu).ok() == Some(p)));
+    if !same {
+        let shown = |f: &str| if f.is_empty() { "the default data".to_owned() } else { f.to_owned() };
+        return Err(format!(
+            "the plant would read {} and the controller {}: both FMUs must run the same vehicle; give the file to \
+             both with --data FILE",
+            shown(&plant),
+            shown(&hcu)
+        ));
+    }
+    Ok((!plant.is_empty()).then(|| PathBuf::from(plant)))
+}
+
+fn fuel_data(data_file: Option<&std::path::Path>) -> Result<FuelData, String> {
+    let data = vehicle_data(data_file)?;
     Ok(FuelData {
         battery_energy: data.battery_energy_nominal(),
         lower_heating_value: data.fuel.lower_heating_value.value,
@@ -284,6 +407,17 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
         Some(p) => std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,
         None => hevsim::connections::DEFAULT_CONNECTIONS.to_owned(),
     };
+    let (run_settings, data_file) = settings(args, cycle_path.as_deref())?;
+    let mut warnings = Vec::new();
+    if args.strategy == 0 && args.style != Style::Auto {
+        let w = format!(
+            "hevsim: --style {} is ignored: strategy 0 (the initial layout) has no driving styles; \
+             use --strategy 1 (driveability) or 2 (with the PCS)",
+            style_name(args.style)
+        );
+        eprintln!("hevsim: warning: {}", w.trim_start_matches("hevsim: "));
+        warnings.push(w);
+    }
     let config = Config {
         connections,
         step: args.step,
@@ -291,7 +425,7 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
         order: if args.order == StepOrder::Jacobi { Order::Jacobi } else { Order::GaussSeidel },
         logging: args.debug_logging,
         profile,
-        ..Config::new(&fmu_dir, settings(args, cycle_path.as_deref())?)
+        ..Config::new(&fmu_dir, run_settings)
     };
     for fmu in [&config.plant_fmu, &config.hcu_fmu] {
         if !fmu.is_file() {
@@ -321,11 +455,40 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
             }
         }
     };
+    let pcs_file_set = run_settings_name_set(args, "pcs_cycle_file");
+    let planned = match (args.strategy, cycle_path.as_deref()) {
+        (2, Some(path)) if !pcs_file_set => planned_fuel(&mut sim, path, data_file.as_deref()),
+        _ => None,
+    };
     let totals = sim.run(stimulus.as_mut(), stop, &mut results, &mut progress)?;
     results.flush().map_err(|e| format!("{}: {e}", results_path.display()))?;
     let wall = started.elapsed().as_secs_f64();
-    let style = format!("{:?}", args.style).to_lowercase();
-    let summary = Summary::new(&label, args.strategy, &style, args.step, &totals, fuel_data()?, wall);
+    let style = if args.strategy == 0 && args.style != Style::Auto {
+        format!("{} (ignored by strategy 0)", style_name(args.style))
+    } else {
+        style_name(args.style).to_owned()
+    };
+    let fuel = fuel_data(data_file.as_deref())?;
+    let mut summary = Summary::new(&label, args.strategy, &style, args.step, &totals, fuel, wall);
+    for w in &summary.warnings {
+        eprintln!("hevsim: warning: {w}");
+    }
+    if let Some(w) = summary.cycle_warning() {
+        eprintln!("hevsim: warning: {}", w.trim_start_matches("hevsim: "));
+        warnings.push(w);
+    }
+    summary.warnings.extend(warnings);
+    if let (Some(report), Some((fuel_kg, final_soc, distance))) = (summary.pcs_plan.as_mut(), planned) {
+        // The master's plan is the HCU's: over the whole cycle both end at the same SOC (to
+        // within the plan's change in the last communication step: the HCU's output is
+        // interpolated within its PCS step).
+        let whole_cycle = (stop - stimulus.duration()).abs() < args.step;
+        if (!whole_cycle || (final_soc - report.soc_planned_at_end).abs() <= 1e-6) && distance > 0.0 {
+            report.final_soc_planned = Some(final_soc);
+            report.fuel_planned_kg = Some(fuel_kg);
+            report.fuel_planned_l_per_100km = Some(fuel_kg / fuel.density * 1000.0 / (distance / 1e5));
+        }
+    }
     let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
     let summary_path = out.join("summary.json");
     std::fs::write(&summary_path, json + "\n").map_err(|e| format!("{}: {e}", summary_path.display()))?;
@@ -353,6 +516,7 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => run(&args, false),
         Some(Command::Bench(args)) => run(&args, true),
         Some(Command::Pcs(args)) => pcs(&args),
+        Some(Command::Plot(args)) => plot(&args),
         Some(Command::Study(args)) => study(&args),
         Some(Command::Comfort { args }) => hev_comfort::cli(&args).map(|json| println!("{json}")),
         None => match Cli::try_parse_from(["hevsim", "run"]) {
@@ -367,4 +531,38 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// The name of a style as the options spell it.
+fn style_name(style: Style) -> &'static str {
+    match style {
+        Style::Auto => "auto",
+        Style::Eco => "eco",
+        Style::Normal => "normal",
+        Style::Sporty => "sporty",
+    }
+}
+
+/// Whether `--set` names a variable ending in `name`.
+fn run_settings_name_set(args: &RunArgs, name: &str) -> bool {
+    args.set.iter().any(|s| s.split('=').next().is_some_and(|n| n.trim().ends_with(name)))
+}
+
+/// The fuel [kg], final SOC and cycle distance [m] of the PCS plan the HCU follows: the same plan (`hev_pcs::plan_cycle_verdict`)
+/// from the HCU's PCS parameters and the plant's initial SOC, read back from the FMUs after
+/// initialisation; `None` when they cannot be read or the plan fails (the HCU reports why).
+fn planned_fuel(
+    sim: &mut CoSimulation,
+    cycle: &std::path::Path,
+    data_file: Option<&std::path::Path>,
+) -> Option<(f64, f64, f64)> {
+    let data = vehicle_data(data_file).ok()?;
+    let cycle = hev_cycle::Cycle::from_csv_file(cycle).ok()?;
+    let mut options = hev_pcs::PlanOptions::new(sim.plant_real("soc").ok()?);
+    options.grid = usize::try_from(sim.hcu_integer("pcs_soc_grid").ok()?).ok();
+    options.soc_final = Some(sim.hcu_real("pcs_soc_final").ok()?);
+    options.dt = Some(sim.hcu_real("pcs_dt").ok()?);
+    options.style = if sim.hcu_integer("style_mode").ok()? == 1 { sim.hcu_real("style_fixed").ok()? } else { 0.5 };
+    let (plan, _) = hev_pcs::plan_cycle_verdict(&data, &cycle, &options, None, &hev_pcs::HCU_OPTIONS).ok()?;
+    Some((plan.fuel, plan.final_soc, cycle.distance()))
 }

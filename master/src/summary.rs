@@ -4,7 +4,7 @@ use hev_comfort::metrics::{metrics, vector_sum, AxisFactors, Metrics};
 use hev_comfort::weighting::{Weighting, WeightingFilter};
 use serde::Serialize;
 
-use crate::cosim::Totals;
+use crate::cosim::{Totals, DISTANCE_TOLERANCE, SPEED_TOLERANCE, TIME_TOLERANCE};
 
 /// Efficiency from fuel to battery energy used to convert a change of SOC into fuel:
 /// best ICE efficiency ≈ 0.38 (220 g/kWh at H_u = 42.7 MJ/kg) × generator and battery
@@ -54,6 +54,46 @@ pub struct Summary {
     pub wall_time_plant_s: f64,
     pub wall_time_hcu_s: f64,
     pub wall_time_exchange_s: f64,
+    /// E_bat,nominal the SOC correction used [J]: what the plant ran with (its
+    /// `bat_energy_nominal`: the data file and `bat_capacity`), else the data file's.
+    pub battery_energy_nominal_j: f64,
+    /// Fuel energy m_fuel · H_u per 100 km [kWh/100 km], uncorrected and SOC-corrected.
+    pub fuel_kwh_per_100km: f64,
+    pub fuel_kwh_per_100km_soc_corrected: f64,
+    /// Net battery energy at the terminals (out − in) per 100 km [kWh/100 km].
+    pub battery_energy_net_kwh_per_100km: f64,
+    /// Whether the vehicle followed the cycle within [`Summary::cycle_band`]; `None` without a
+    /// cycle to follow (open-loop manoeuvre).
+    pub cycle_followed: Option<bool>,
+    /// The band `cycle_followed` checks.
+    pub cycle_band: String,
+    /// Time of the largest speed error `speed_error_max_mps` [s].
+    pub speed_error_max_time_s: f64,
+    /// The largest amount by which the speed error left the band [m/s] (≤ 0: never), its
+    /// time [s] and the time spent outside the band [s].
+    pub speed_band_excess_max_mps: f64,
+    pub speed_band_excess_time_s: f64,
+    pub time_outside_speed_band_s: f64,
+    /// With the predictive charging strategy: the plan and how far the run strayed from it.
+    pub pcs_plan: Option<PlanReport>,
+    /// Every distinct warning the FMUs logged or the master gave, prefixed with its origin.
+    pub warnings: Vec<String>,
+}
+
+/// The PCS plan a run followed (strategy 2).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PlanReport {
+    /// The planned SOC at the end of the run (`pcs_soc_plan`; the plan's final SOC when the
+    /// run drove the whole cycle).
+    pub soc_planned_at_end: f64,
+    /// The plan's final SOC, and its fuel by the quasistatic model [kg] and per 100 km of the
+    /// cycle [l/100 km] (uncorrected), when known.
+    pub final_soc_planned: Option<f64>,
+    pub fuel_planned_kg: Option<f64>,
+    pub fuel_planned_l_per_100km: Option<f64>,
+    /// The largest |soc − pcs_soc_plan| and its time [s].
+    pub soc_deviation_max: f64,
+    pub soc_deviation_max_time_s: f64,
 }
 
 /// The comfort metrics of one weighted seat axis.
@@ -108,7 +148,11 @@ impl Summary {
     pub fn new(cycle: &str, strategy: i32, style: &str, step: f64, t: &Totals, fuel: FuelData, wall: f64) -> Self {
         let litres = |kg: f64| kg / fuel.density * 1000.0;
         let per_100km = |l: f64| if t.distance > 0.0 { l / (t.distance / 1e5) } else { 0.0 };
-        let delta_battery = (t.soc_initial - t.soc_final) * fuel.battery_energy;
+        let battery_energy = t.bat_energy_nominal.unwrap_or(fuel.battery_energy);
+        let delta_battery = (t.soc_initial - t.soc_final) * battery_energy;
+        let kwh_per_100km = |j: f64| per_100km(j / 3.6e6);
+        let distance_error_rel =
+            if t.distance_cycle > 0.0 { (t.distance - t.distance_cycle) / t.distance_cycle } else { 0.0 };
         let fuel_corrected = t.fuel_mass + delta_battery / (SOC_CORRECTION_EFFICIENCY * fuel.lower_heating_value);
         let seat_x = seat(&t.seat_x, Weighting::Wd, step);
         let seat_z = seat(&t.seat_z, Weighting::Wk, step);
@@ -123,11 +167,7 @@ impl Summary {
             duration_s: t.duration,
             distance_m: t.distance,
             distance_cycle_m: t.distance_cycle,
-            distance_error_rel: if t.distance_cycle > 0.0 {
-                (t.distance - t.distance_cycle) / t.distance_cycle
-            } else {
-                0.0
-            },
+            distance_error_rel,
             speed_error_rms_mps: if t.duration > 0.0 { (t.speed_error_sq_integral / t.duration).sqrt() } else { 0.0 },
             speed_error_max_mps: t.speed_error_max,
             fuel_kg: t.fuel_mass,
@@ -160,7 +200,50 @@ impl Summary {
             wall_time_plant_s: t.time_plant,
             wall_time_hcu_s: t.time_hcu,
             wall_time_exchange_s: t.time_exchange,
+            battery_energy_nominal_j: battery_energy,
+            fuel_kwh_per_100km: kwh_per_100km(t.fuel_mass * fuel.lower_heating_value),
+            fuel_kwh_per_100km_soc_corrected: kwh_per_100km(fuel_corrected * fuel.lower_heating_value),
+            battery_energy_net_kwh_per_100km: kwh_per_100km(t.energy_bat_out - t.energy_bat_in),
+            cycle_followed: (t.distance_cycle > 0.0)
+                .then(|| t.speed_band_excess_max <= 0.0 && distance_error_rel.abs() <= DISTANCE_TOLERANCE),
+            cycle_band: format!(
+                "|v_veh - v_cycle| <= {:.3} m/s (2 km/h) + {TIME_TOLERANCE} s x |dv_cycle/dt| at every step \
+                 (the speed-trace tolerance of UN GTR No. 15 Annex 6, +/-2 km/h and +/-1 s), and \
+                 |distance error| <= {} %",
+                SPEED_TOLERANCE,
+                100.0 * DISTANCE_TOLERANCE
+            ),
+            speed_error_max_time_s: t.speed_error_max_time,
+            speed_band_excess_max_mps: t.speed_band_excess_max,
+            speed_band_excess_time_s: t.speed_band_excess_time,
+            time_outside_speed_band_s: t.time_outside_speed_band,
+            pcs_plan: t.pcs_plan.map(|p| PlanReport {
+                soc_planned_at_end: p.soc_planned_at_end,
+                final_soc_planned: None,
+                fuel_planned_kg: None,
+                fuel_planned_l_per_100km: None,
+                soc_deviation_max: p.deviation_max,
+                soc_deviation_max_time_s: p.deviation_max_time,
+            }),
+            warnings: t.warnings.clone(),
         }
+    }
+
+    /// The warning `hevsim run` prints (and lists in `warnings`) when the vehicle did not
+    /// follow the cycle; `None` when it did or there is no cycle.
+    pub fn cycle_warning(&self) -> Option<String> {
+        (self.cycle_followed == Some(false)).then(|| {
+            format!(
+                "hevsim: the vehicle did not follow the cycle: largest speed error {:.2} m/s at t = {:.1} s \
+                 ({:.1} s outside the band), distance {:+.2} % (band: speed within 2 km/h and 1 s, distance within \
+                 {} %); is the speed column in m/s?",
+                self.speed_error_max_mps,
+                self.speed_error_max_time_s,
+                self.time_outside_speed_band_s,
+                100.0 * self.distance_error_rel,
+                100.0 * DISTANCE_TOLERANCE
+            )
+        })
     }
 
     /// The table printed at the end of a run.
@@ -178,10 +261,39 @@ impl Summary {
                     100.0 * self.distance_error_rel
                 ),
             ),
-            ("speed error rms / max", format!("{:.3} / {:.3} m/s", self.speed_error_rms_mps, self.speed_error_max_mps)),
-            ("fuel", format!("{:.3} l, {:.2} l/100 km", self.fuel_l, self.fuel_l_per_100km)),
-            ("fuel, SOC-corrected", format!("{:.2} l/100 km", self.fuel_l_per_100km_soc_corrected)),
+            (
+                "speed error rms / max",
+                format!(
+                    "{:.3} / {:.3} m/s (at {:.1} s)",
+                    self.speed_error_rms_mps, self.speed_error_max_mps, self.speed_error_max_time_s
+                ),
+            ),
+            (
+                "cycle followed",
+                match self.cycle_followed {
+                    Some(true) => "yes (speed within 2 km/h and 1 s, distance within 1 %)".to_owned(),
+                    Some(false) => format!("NO: {:.1} s outside the speed band", self.time_outside_speed_band_s),
+                    None => "no cycle (open loop)".to_owned(),
+                },
+            ),
+            (
+                "fuel",
+                format!(
+                    "{:.3} l, {:.2} l/100 km, {:.1} kWh/100 km",
+                    self.fuel_l, self.fuel_l_per_100km, self.fuel_kwh_per_100km
+                ),
+            ),
+            (
+                "fuel, SOC-corrected",
+                format!(
+                    "{:.2} l/100 km, {:.1} kWh/100 km (E_bat {:.2} kWh)",
+                    self.fuel_l_per_100km_soc_corrected,
+                    self.fuel_kwh_per_100km_soc_corrected,
+                    self.battery_energy_nominal_j / 3.6e6
+                ),
+            ),
             ("SOC initial -> final", format!("{:.4} -> {:.4}", self.soc_initial, self.soc_final)),
+            ("battery net energy", format!("{:.2} kWh/100 km (out - in)", self.battery_energy_net_kwh_per_100km)),
             ("ICE starts / on time", format!("{} / {:.0} s", self.ice_starts, self.ice_on_time_s)),
             ("battery out / in", format!("{:.2} / {:.2} MJ", self.energy_bat_out_j / 1e6, self.energy_bat_in_j / 1e6)),
             (
@@ -206,7 +318,109 @@ impl Summary {
                 format!("{:.2} s ({:.0}x real time)", self.wall_time_s, self.duration_s / self.wall_time_s.max(1e-9)),
             ),
         ];
+        let mut rows: Vec<(&str, String)> = rows.into();
+        if let Some(p) = &self.pcs_plan {
+            let fuel = match (p.fuel_planned_kg, p.fuel_planned_l_per_100km, p.final_soc_planned) {
+                (Some(kg), Some(l), Some(x)) => format!("fuel {kg:.3} kg ({l:.2} l/100 km) to SOC {x:.4}; "),
+                _ => String::new(),
+            };
+            rows.insert(
+                8,
+                (
+                    "PCS plan",
+                    format!(
+                        "{fuel}at the end SOC {:.4} planned; largest |SOC - plan| {:.4} at {:.1} s",
+                        p.soc_planned_at_end, p.soc_deviation_max, p.soc_deviation_max_time_s
+                    ),
+                ),
+            );
+        }
+        rows.extend(self.warnings.iter().map(|w| ("warning", w.clone())));
         rows.iter().map(|(k, v)| format!("  {k:<24} {v}\n")).collect()
+    }
+}
+
+/// What `hevsim pcs` reports besides the plan's own `summary_json` fields (merged into its
+/// `summary.json`), and the table it prints.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PcsReport {
+    pub cycle: String,
+    /// Cycle distance [m].
+    pub distance_m: f64,
+    pub soc_init: f64,
+    pub soc_final_target: f64,
+    /// The plan's final SOC by the quasistatic model.
+    pub soc_final_planned: f64,
+    pub fuel_kg: f64,
+    pub fuel_l_per_100km: f64,
+    pub ice_starts: usize,
+    pub grid: usize,
+    pub solve_time_s: f64,
+    /// The DP's objective at the start, `cost_estimate_kg`.
+    pub cost_estimate_kg: f64,
+    pub cost_estimate_meaning: String,
+    /// The verdict's warning: the final SOC misses the target window (`None`: it does not).
+    pub warning: Option<String>,
+}
+
+impl PcsReport {
+    /// The report of `plan` over a cycle of `distance` [m]; `density` [kg/m³].
+    pub fn new(
+        cycle: &str,
+        distance: f64,
+        soc_init: f64,
+        soc_final_target: f64,
+        plan: &hev_pcs::PcsPlan,
+        density: f64,
+        warning: Option<String>,
+    ) -> Self {
+        let litres = plan.fuel / density * 1000.0;
+        PcsReport {
+            cycle: cycle.to_owned(),
+            distance_m: distance,
+            soc_init,
+            soc_final_target,
+            soc_final_planned: plan.final_soc,
+            fuel_kg: plan.fuel,
+            fuel_l_per_100km: if distance > 0.0 { litres / (distance / 1e5) } else { 0.0 },
+            ice_starts: plan.starts,
+            grid: plan.grid,
+            solve_time_s: plan.solve_time.as_secs_f64(),
+            cost_estimate_kg: plan.cost_estimate,
+            cost_estimate_meaning: "the DP's cost-to-go J_0 at the initial SOC (3.84)-(3.85), interpolated on the \
+                                    SOC grid: planned fuel + start penalties + final-SOC penalty, in kg"
+                .to_owned(),
+            warning,
+        }
+    }
+
+    /// The table `hevsim pcs` prints.
+    pub fn table(&self) -> String {
+        let rows = [
+            ("cycle", format!("{} ({:.3} km)", self.cycle, self.distance_m / 1e3)),
+            (
+                "SOC start / target / end",
+                format!("{:.4} / {:.4} / {:.4}", self.soc_init, self.soc_final_target, self.soc_final_planned),
+            ),
+            (
+                "planned fuel",
+                format!(
+                    "{:.4} kg, {:.2} l/100 km (uncorrected: the plan ends at SOC {:.4})",
+                    self.fuel_kg, self.fuel_l_per_100km, self.soc_final_planned
+                ),
+            ),
+            ("ICE starts", self.ice_starts.to_string()),
+            (
+                "DP objective J_0",
+                format!("{:.4} kg (fuel + start penalties + final-SOC penalty)", self.cost_estimate_kg),
+            ),
+            ("SOC grid / solve time", format!("{} points / {:.2} s", self.grid, self.solve_time_s)),
+        ];
+        let mut text: String = rows.iter().map(|(k, v)| format!("  {k:<24} {v}\n")).collect();
+        if let Some(w) = &self.warning {
+            text.push_str(&format!("  {:<24} {w}\n", "warning"));
+        }
+        text
     }
 }
 

@@ -5,8 +5,11 @@
 //!   data, its per-cycle precalculation ([`CycleProfile`]) and a forward pass with a given
 //!   schedule;
 //! - [`dp`]: the dynamic-programming solver (3.81)–(3.88);
-//! - [`plan_cycle`]: both in one call, with the `[pcs]` defaults (what `hevsim pcs` and the
-//!   HCU call).
+//! - [`plan_cycle`]: both in one call, with the `[pcs]` defaults;
+//! - [`verdict`], [`plan_cycle_verdict`], [`forward_with_verdict`]: the one verdict on a
+//!   plan that `hevsim pcs` and the HCU give: a final SOC the cycle allows but outside the
+//!   target window is a warning naming the reachable end and the option that would reach
+//!   the target; only a cycle that cannot be driven within the limits is an error.
 //!
 //! ```no_run
 //! let data = hev_data::VehicleData::default_data().unwrap();
@@ -59,6 +62,18 @@ pub fn plan_cycle(
     options: &PlanOptions,
     line: Option<&dyn EngineSpeedLine>,
 ) -> Result<PcsPlan, PcsError> {
+    let (model, profile, dp) = prepare(data, cycle, options, line)?;
+    solve(&model, &profile, &dp)
+}
+
+/// The quasistatic model of `data`, the cycle profile with the engine-speed line `line`
+/// (default [`StyleLine`]) and the DP options: `[pcs]` with the overrides of `options`.
+fn prepare(
+    data: &VehicleData,
+    cycle: &Cycle,
+    options: &PlanOptions,
+    line: Option<&dyn EngineSpeedLine>,
+) -> Result<(QuasistaticModel, CycleProfile, DpOptions), PcsError> {
     let model = QuasistaticModel::from_data(data);
     let default_line;
     let line: &dyn EngineSpeedLine = match line {
@@ -80,5 +95,114 @@ pub fn plan_cycle(
     if let Some(p) = options.start_penalty {
         dp.start_penalty = p;
     }
-    solve(&model, &profile, &dp)
+    Ok((model, profile, dp))
+}
+
+/// The names under which a caller offers the options the verdict's advice names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OptionNames {
+    /// SOC grid points.
+    pub grid: &'static str,
+    /// Final SOC target.
+    pub soc_final: &'static str,
+    /// Initial SOC.
+    pub soc_init: &'static str,
+}
+
+/// The options of `hevsim pcs`.
+pub const HEVSIM_PCS_OPTIONS: OptionNames =
+    OptionNames { grid: "--grid", soc_final: "--soc-final", soc_init: "--soc-init" };
+
+/// The parameters of the HCU (`hevsim run --set NAME=VALUE`) and the plant's initial SOC.
+pub const HCU_OPTIONS: OptionNames =
+    OptionNames { grid: "pcs_soc_grid", soc_final: "pcs_soc_final", soc_init: "the plant's soc_init" };
+
+/// Tolerance the forward pass of the verdict runs with: every final SOC is accepted there
+/// (SOC is within [0, 1]) and judged afterwards by [`verdict`].
+const ANY_FINAL_SOC: f64 = 1.0;
+
+/// The verdict on a plan's final SOC: `None` within `options.soc_final` ±
+/// `options.final_tolerance`, else a warning that names the end the cycle allows and the
+/// option (by `names`) that would reach the target.
+pub fn verdict(
+    model: &QuasistaticModel,
+    profile: &CycleProfile,
+    options: &DpOptions,
+    plan: &PcsPlan,
+    names: &OptionNames,
+) -> Option<String> {
+    let (x, target, tol) = (plan.final_soc, options.soc_final, options.final_tolerance);
+    if (x - target).abs() <= tol {
+        return None;
+    }
+    let side = if x > target { "above" } else { "below" };
+    let window =
+        format!("the planned SOC ends at {x:.4}, {side} the target {target} ± {tol} (from SOC {})", options.soc_init);
+    let advice = if x > target {
+        let all_electric = model.simulate(profile, &vec![false; profile.len()], options.soc_init).map(|t| t.final_soc);
+        match all_electric {
+            Ok(end) if end > target + tol => format!(
+                "the cycle needs too little energy: even with the ICE never on the SOC ends at {end:.4}; \
+                 set {} {:.2} or start lower ({})",
+                names.soc_final,
+                (end * 100.0).ceil() / 100.0,
+                names.soc_init
+            ),
+            _ => {
+                let cell = (model.soc_max - model.soc_min) / (plan.grid.max(2) - 1) as f64;
+                format!(
+                    "with {} SOC points (a cell is {cell:.4} SOC) the plan stays about a cell above SOC_min while \
+                     the ICE is off; raise {} (e.g. {}) or accept the end with {} {:.2}",
+                    plan.grid,
+                    names.grid,
+                    4 * plan.grid,
+                    names.soc_final,
+                    (x * 100.0).ceil() / 100.0
+                )
+            }
+        }
+    } else {
+        format!(
+            "the ICE cannot charge enough on this cycle to reach the target; lower {} to {:.2} or raise {}",
+            names.soc_final,
+            (x * 100.0).floor() / 100.0,
+            names.soc_init
+        )
+    };
+    Some(format!("{window}: {advice}"))
+}
+
+/// The forward pass of an already solved DP with any final SOC accepted, and the
+/// [`verdict`] on it (what the HCU runs at initialisation).
+pub fn forward_with_verdict(
+    solver: &DpSolver,
+    model: &QuasistaticModel,
+    profile: &CycleProfile,
+    options: &DpOptions,
+    names: &OptionNames,
+) -> Result<(PcsPlan, Option<String>), PcsError> {
+    let relaxed = DpOptions { final_tolerance: ANY_FINAL_SOC, ..options.clone() };
+    let plan = solver.forward(model, profile, &relaxed)?;
+    let warning = verdict(model, profile, options, &plan, names);
+    Ok((plan, warning))
+}
+
+/// [`plan_cycle`] with the one verdict: the plan whatever its final SOC, and a warning when
+/// that is outside the target window (what `hevsim pcs` runs). Errors: bad options, a cycle
+/// the vehicle cannot follow, or a step where neither ICE state keeps the battery within its
+/// limits.
+pub fn plan_cycle_verdict(
+    data: &VehicleData,
+    cycle: &Cycle,
+    options: &PlanOptions,
+    line: Option<&dyn EngineSpeedLine>,
+    names: &OptionNames,
+) -> Result<(PcsPlan, Option<String>), PcsError> {
+    let started = std::time::Instant::now();
+    let (model, profile, dp) = prepare(data, cycle, options, line)?;
+    let mut solver = DpSolver::new(profile.len(), dp.grid, dp.layers(&model))?;
+    solver.backward(&model, &profile, &dp)?;
+    let (mut plan, warning) = forward_with_verdict(&solver, &model, &profile, &dp, names)?;
+    plan.solve_time = started.elapsed();
+    Ok((plan, warning))
 }
