@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="hev_vehicle" guid="{f503c85e-5c56-d03b-f7dc-82dc34522d5c}" description="HEV plant: combined series/parallel hybrid drivetrain, hub-pitch chassis and driver (thesis §3.1)" author="hev-fmu developers" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi_shell 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="hev_vehicle" guid="{7dd1dad7-f4fb-7562-2df3-6e5f837a3bb8}" description="HEV plant: combined series/parallel hybrid drivetrain, hub-pitch chassis and driver (thesis §3.1)" author="hev-fmu developers" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi_shell 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="hev_vehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -95,117 +95,118 @@
     <ScalarVariable name="bat_current_discharge_max" valueReference="11" description="Battery discharging current limit; 0 = data file" causality="parameter" variability="fixed" initial="exact">
       <Real unit="A" min="0.0" max="2000.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="bat_energy_nominal" valueReference="12" description="Nominal battery energy the plant runs with: nominal voltage x capacity (battery.capacity of the data file, or bat_capacity), E_bat,nominal" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="J"/>
-    </ScalarVariable>
-    <ScalarVariable name="v_cycle" valueReference="13" description="Drive-cycle speed the driver follows (driver_mode 0)" causality="input" variability="continuous">
+    <ScalarVariable name="v_cycle" valueReference="12" description="Drive-cycle speed the driver follows (driver_mode 0)" causality="input" variability="continuous">
       <Real unit="m/s" min="0.0" max="100.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="grade" valueReference="14" description="Road grade angle, positive uphill" causality="input" variability="continuous">
+    <ScalarVariable name="grade" valueReference="13" description="Road grade angle, positive uphill" causality="input" variability="continuous">
       <Real unit="rad" min="-0.5" max="0.5" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="pedal_acc_in" valueReference="15" description="Accelerator pedal in open loop (driver_mode 1)" causality="input" variability="continuous">
+    <ScalarVariable name="pedal_acc_in" valueReference="14" description="Accelerator pedal in open loop (driver_mode 1)" causality="input" variability="continuous">
       <Real unit="1" min="0.0" max="1.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="pedal_brake_in" valueReference="16" description="Brake pedal in open loop (driver_mode 1)" causality="input" variability="continuous">
+    <ScalarVariable name="pedal_brake_in" valueReference="15" description="Brake pedal in open loop (driver_mode 1)" causality="input" variability="continuous">
       <Real unit="1" min="0.0" max="1.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="ice_on" valueReference="17" description="ICE fuel and ignition enabled" causality="input" variability="discrete">
+    <ScalarVariable name="ice_on" valueReference="16" description="ICE fuel and ignition enabled" causality="input" variability="discrete">
       <Boolean start="false"/>
     </ScalarVariable>
-    <ScalarVariable name="ice_pedal" valueReference="18" description="ICE load pedal" causality="input" variability="continuous">
+    <ScalarVariable name="ice_pedal" valueReference="17" description="ICE load pedal" causality="input" variability="continuous">
       <Real unit="1" min="0.0" max="1.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="eg_torque_dem" valueReference="19" description="Generator EMG (EG) torque demand, &gt; 0 motoring" causality="input" variability="continuous">
+    <ScalarVariable name="eg_torque_dem" valueReference="18" description="Generator EMG (EG) torque demand, &gt; 0 motoring" causality="input" variability="continuous">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="em_torque_dem" valueReference="20" description="Traction EMG (EM) torque demand, &gt; 0 motoring" causality="input" variability="continuous">
+    <ScalarVariable name="em_torque_dem" valueReference="19" description="Traction EMG (EM) torque demand, &gt; 0 motoring" causality="input" variability="continuous">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="clutch_cmd" valueReference="21" description="Clutch engagement command, 0 open .. 1 closed" causality="input" variability="continuous">
+    <ScalarVariable name="clutch_cmd" valueReference="20" description="Clutch engagement command, 0 open .. 1 closed" causality="input" variability="continuous">
       <Real unit="1" min="0.0" max="1.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="brake_torque_dem" valueReference="22" description="Friction brake torque demand at the wheels" causality="input" variability="continuous">
+    <ScalarVariable name="brake_torque_dem" valueReference="21" description="Friction brake torque demand at the wheels" causality="input" variability="continuous">
       <Real unit="N.m" min="0.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="pedal_acc" valueReference="23" description="Accelerator pedal the driver applies" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="pedal_acc" valueReference="22" description="Accelerator pedal the driver applies" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="pedal_brake" valueReference="24" description="Brake pedal the driver applies" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="pedal_brake" valueReference="23" description="Brake pedal the driver applies" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="v_veh" valueReference="25" description="Vehicle speed" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v_veh" valueReference="24" description="Vehicle speed" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="a_veh" valueReference="26" description="Vehicle longitudinal acceleration" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="a_veh" valueReference="25" description="Vehicle longitudinal acceleration" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="distance" valueReference="27" description="Distance travelled" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="distance" valueReference="26" description="Distance travelled" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="w_ice" valueReference="28" description="ICE crankshaft speed" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="w_ice" valueReference="27" description="ICE crankshaft speed" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="w_eg" valueReference="29" description="Generator EMG speed" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="w_eg" valueReference="28" description="Generator EMG speed" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="w_em" valueReference="30" description="Traction EMG speed" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="w_em" valueReference="29" description="Traction EMG speed" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="t_ice" valueReference="31" description="ICE torque delivered" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="t_ice" valueReference="30" description="ICE torque delivered" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="t_eg" valueReference="32" description="Generator EMG torque delivered" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="t_eg" valueReference="31" description="Generator EMG torque delivered" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="t_em" valueReference="33" description="Traction EMG torque delivered" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="t_em" valueReference="32" description="Traction EMG torque delivered" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="soc" valueReference="34" description="Battery state of charge" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="soc" valueReference="33" description="Battery state of charge" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="u_bat" valueReference="35" description="Battery terminal voltage" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="u_bat" valueReference="34" description="Battery terminal voltage" causality="output" variability="continuous" initial="calculated">
       <Real unit="V"/>
     </ScalarVariable>
-    <ScalarVariable name="i_bat" valueReference="36" description="Battery current, &gt; 0 discharging" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="i_bat" valueReference="35" description="Battery current, &gt; 0 discharging" causality="output" variability="continuous" initial="calculated">
       <Real unit="A"/>
     </ScalarVariable>
-    <ScalarVariable name="p_bat" valueReference="37" description="Battery terminal power, &gt; 0 discharging" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="p_bat" valueReference="36" description="Battery terminal power, &gt; 0 discharging" causality="output" variability="continuous" initial="calculated">
       <Real unit="W"/>
     </ScalarVariable>
-    <ScalarVariable name="temp_bat" valueReference="38" description="Battery temperature" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="temp_bat" valueReference="37" description="Battery temperature" causality="output" variability="continuous" initial="calculated">
       <Real unit="degC"/>
     </ScalarVariable>
-    <ScalarVariable name="fuel_rate" valueReference="39" description="Fuel mass flow" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="fuel_rate" valueReference="38" description="Fuel mass flow" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg/s"/>
     </ScalarVariable>
-    <ScalarVariable name="fuel_mass" valueReference="40" description="Fuel mass consumed" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="fuel_mass" valueReference="39" description="Fuel mass consumed" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
-    <ScalarVariable name="clutch_locked" valueReference="41" description="Clutch sticking (locked)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="clutch_locked" valueReference="40" description="Clutch sticking (locked)" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <ScalarVariable name="a_seat_x" valueReference="42" description="Longitudinal acceleration at the driver&apos;s seat" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="a_seat_x" valueReference="41" description="Longitudinal acceleration at the driver&apos;s seat" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="a_seat_z" valueReference="43" description="Vertical acceleration at the driver&apos;s seat" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="a_seat_z" valueReference="42" description="Vertical acceleration at the driver&apos;s seat" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="pitch" valueReference="44" description="Body pitch angle, positive nose down" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="pitch" valueReference="43" description="Body pitch angle, positive nose down" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="slip_front" valueReference="45" description="Longitudinal slip of the front (driven) tyres" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="slip_front" valueReference="44" description="Longitudinal slip of the front (driven) tyres" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="slip_rear" valueReference="46" description="Longitudinal slip of the rear tyres" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="slip_rear" valueReference="45" description="Longitudinal slip of the rear tyres" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="ice_state" valueReference="47" description="ICE state: 0 = off (no ignition, at rest), 1 = starting (ignition on, cranked by the EG below the tow speed), 2 = running (ignition on at or above the tow speed; fuelled unless in fuel cut-off), 3 = stopping (ignition off, still turning)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="ice_state" valueReference="46" description="ICE state: 0 = off (no ignition, at rest), 1 = starting (ignition on, cranked by the EG below the tow speed), 2 = running (ignition on at or above the tow speed; fuelled unless in fuel cut-off), 3 = stopping (ignition off, still turning)" causality="output" variability="discrete" initial="calculated">
       <Integer min="0" max="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="bat_energy_nominal" valueReference="47" description="Nominal battery energy the plant runs with: nominal voltage x capacity (battery.capacity of the data file, or bat_capacity), E_bat,nominal" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="J"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
+      <Unknown index="23" dependencies=""/>
       <Unknown index="24" dependencies=""/>
       <Unknown index="25" dependencies=""/>
       <Unknown index="26" dependencies=""/>
@@ -230,10 +231,9 @@
       <Unknown index="45" dependencies=""/>
       <Unknown index="46" dependencies=""/>
       <Unknown index="47" dependencies=""/>
-      <Unknown index="48" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="13"/>
+      <Unknown index="23"/>
       <Unknown index="24"/>
       <Unknown index="25"/>
       <Unknown index="26"/>

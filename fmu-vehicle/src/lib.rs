@@ -199,3 +199,21 @@ impl Model for Vehicle {
 }
 
 fmi_shell::export_fmu!(Vehicle);
+
+#[cfg(test)]
+mod tests {
+    use super::IceStateOutput::{self, *};
+
+    #[test]
+    fn ice_state_from_ignition_running_and_speed() {
+        // Ignition on: cranked below the tow speed, then running.
+        assert_eq!(IceStateOutput::of(true, false, 0.0), Starting);
+        assert_eq!(IceStateOutput::of(true, false, 50.0), Starting);
+        assert_eq!(IceStateOutput::of(true, true, 120.0), Running);
+        // Ignition off: spinning down until at rest (below the drag regularisation speed).
+        assert_eq!(IceStateOutput::of(false, true, 100.0), Stopping);
+        assert_eq!(IceStateOutput::of(false, false, 2.5), Stopping);
+        assert_eq!(IceStateOutput::of(false, false, 1.0), Off);
+        assert_eq!([Off as i32, Starting as i32, Running as i32, Stopping as i32], [0, 1, 2, 3]);
+    }
+}

@@ -46,14 +46,6 @@ pub const VARIABLES: &[Variable] = &[
         .start(0.0)
         .unit("A")
         .range(0.0, 2000.0),
-    // --- calculated parameters -----------------------------------------------------------
-    Variable::real(
-        "bat_energy_nominal",
-        CalculatedParameter,
-        "Nominal battery energy the plant runs with: nominal voltage x capacity (battery.capacity of the data file, \
-         or bat_capacity), E_bat,nominal",
-    )
-    .unit("J"),
     // --- inputs: drive cycle and open-loop pedals ---------------------------------------
     Variable::real("v_cycle", Input, "Drive-cycle speed the driver follows (driver_mode 0)")
         .unit("m/s")
@@ -101,6 +93,14 @@ pub const VARIABLES: &[Variable] = &[
          (ignition off, still turning)",
     )
     .range(0.0, 3.0),
+    // --- calculated parameters -----------------------------------------------------------
+    Variable::real(
+        "bat_energy_nominal",
+        CalculatedParameter,
+        "Nominal battery energy the plant runs with: nominal voltage x capacity (battery.capacity of the data file, \
+         or bat_capacity), E_bat,nominal",
+    )
+    .unit("J"),
 ];
 
 pub const PARAM_FILE: StringVar = string_var(VARIABLES, "param_file");

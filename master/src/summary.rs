@@ -447,5 +447,38 @@ mod tests {
         let corrected = (0.5 + 2.4e6 / (0.35 * 42.7e6)) / 745.0 * 1000.0 * 10.0;
         assert!((s.fuel_l_per_100km_soc_corrected - corrected).abs() < 1e-12);
         assert!(s.table().contains("SOC initial -> final"));
+        assert_eq!(s.battery_energy_nominal_j, 24e6);
+        // Fuel energy: 0.5 kg x 42.7 MJ/kg = 5.931 kWh over 10 km = 59.31 kWh/100 km.
+        assert!((s.fuel_kwh_per_100km - 0.5 * 42.7e6 / 3.6e6 * 10.0).abs() < 1e-9);
+        // The plant's own battery energy, when it reports one, wins over the data file's: a
+        // 1.5 times larger battery scales the deficit's fuel by 1.5.
+        let bigger = Totals { bat_energy_nominal: Some(36e6), ..t.clone() };
+        let b = Summary::new("x", 0, "auto", 1e-3, &bigger, fuel, 1.0);
+        let corrected = (0.5 + 3.6e6 / (0.35 * 42.7e6)) / 745.0 * 1000.0 * 10.0;
+        assert!((b.fuel_l_per_100km_soc_corrected - corrected).abs() < 1e-12);
+        assert_eq!(b.battery_energy_nominal_j, 36e6);
+    }
+
+    #[test]
+    fn cycle_followed_within_the_band_only() {
+        let t = Totals { duration: 100.0, distance: 1e4, distance_cycle: 1e4, ..Totals::default() };
+        let fuel = FuelData { battery_energy: 24e6, lower_heating_value: 42.7e6, density: 745.0 };
+        let s = Summary::new("x", 0, "auto", 1e-3, &t, fuel, 1.0);
+        assert_eq!((s.cycle_followed, s.cycle_warning()), (Some(true), None));
+        // 1.5 % short of the cycle's distance: outside the 1 % band.
+        let short = Totals { distance: 0.985e4, ..t.clone() };
+        let s = Summary::new("x", 0, "auto", 1e-3, &short, fuel, 1.0);
+        assert_eq!(s.cycle_followed, Some(false));
+        assert!(s.cycle_warning().is_some_and(|w| w.contains("-1.50 %")));
+        // Speed once 0.1 m/s outside the band.
+        let fast = Totals { speed_band_excess_max: 0.1, speed_error_max: 0.9, speed_error_max_time: 12.5, ..t.clone() };
+        let s = Summary::new("x", 0, "auto", 1e-3, &fast, fuel, 1.0);
+        assert_eq!(s.cycle_followed, Some(false));
+        assert!(s.cycle_warning().is_some_and(|w| w.contains("0.90 m/s at t = 12.5 s")));
+        // No cycle (a manoeuvre): not applicable.
+        let open = Totals { distance_cycle: 0.0, ..t };
+        assert_eq!(Summary::new("x", 0, "auto", 1e-3, &open, fuel, 1.0).cycle_followed, None);
+        // The band at the cycle's slope: 2 km/h + 1 s x |a|.
+        assert!((crate::cosim::speed_tolerance(-1.5) - (2.0 / 3.6 + 1.5)).abs() < 1e-15);
     }
 }

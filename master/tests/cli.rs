@@ -26,7 +26,9 @@ fn pcs_writes_a_schedule_that_ends_at_the_target() {
     let (ok, stdout, stderr) =
         hevsim(&["pcs", "--cycle", &cycle("wltc_3b.csv"), "--soc-init", "0.5", "--soc-final", "0.5", "--out", &d]);
     assert!(ok, "{stderr}");
-    assert!(stdout.contains("\"steps\": 1800"), "{stdout}");
+    assert!(stdout.contains("SOC start / target / end 0.5000 / 0.5000 / 0.4"), "{stdout}");
+    let json = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    assert!(json.contains("\"steps\": 1800") && json.contains("\"soc_final_target\": 0.5"), "{json}");
     let csv = std::fs::read_to_string(dir.join("schedule.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().collect();
     assert_eq!(rows[0], "time,pcs_ice_on,pcs_soc_plan");
@@ -37,12 +39,16 @@ fn pcs_writes_a_schedule_that_ends_at_the_target() {
 }
 
 #[test]
-fn infeasible_plans_and_bad_arguments_are_clear_errors() {
-    // One WLTC cannot use 0.9 -> 0.3 of a 6.7 kWh battery even fully electric.
+fn unreachable_targets_are_warnings_and_bad_arguments_clear_errors() {
+    // One WLTC cannot use 0.9 -> 0.3 of a 6.7 kWh battery even fully electric: the plan is
+    // written, with a warning naming the reachable end and the option that reaches it.
     let (ok, _, stderr) =
         hevsim(&["pcs", "--cycle", &cycle("wltc_3b.csv"), "--soc-init", "0.9", "--out", "/tmp/hevsim-x"]);
-    assert!(!ok);
-    assert!(stderr.contains("infeasible") && stderr.contains("0.3951"), "{stderr}");
+    assert!(ok, "{stderr}");
+    assert!(
+        stderr.contains("too little energy") && stderr.contains("0.3951") && stderr.contains("--soc-final 0.40"),
+        "{stderr}"
+    );
     let (ok, _, stderr) = hevsim(&["run", "--cycle", "/nonexistent.csv"]);
     assert!(!ok && stderr.contains("/nonexistent.csv"), "{stderr}");
     let (ok, _, stderr) = hevsim(&["run", "--step", "0"]);

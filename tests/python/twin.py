@@ -129,7 +129,8 @@ def run(cycle_path, stop, step, output_interval, plant_settings=None, hcu_settin
     hcu.slave.exitInitializationMode()
 
     outs = [(plant, v) for v in plant.outputs()] + [(hcu, v) for v in hcu.outputs()]
-    names = ["time"] + [v.name for _, v in outs]
+    # hevsim's last columns: the cycle's target speed and speed limit at the row's time.
+    names = ["time"] + [v.name for _, v in outs] + ["v_cycle", "v_limit"]
     rows = []
     n = round(stop / step)
     every = max(round(output_interval / step), 1)
@@ -144,7 +145,8 @@ def run(cycle_path, stop, step, output_interval, plant_settings=None, hcu_settin
                     row.append(side.slave.getInteger([v.valueReference])[0])
                 else:
                     row.append(int(side.slave.getBoolean([v.valueReference])[0]))
-            rows.append(row)
+            v, _, limit = sample(cycle, t)
+            rows.append(row + [max(v, 0.0), max(limit, 0.0)])
         if k == n:
             break
         feed(t)
