@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="hev_vehicle" guid="{7dd1dad7-f4fb-7562-2df3-6e5f837a3bb8}" description="HEV plant: combined series/parallel hybrid drivetrain, hub-pitch chassis and driver (thesis §3.1)" author="hev-fmu developers" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi_shell 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="hev_vehicle" guid="{9a08dba7-0be5-d023-e167-e524a0e6e937}" description="HEV plant: combined series/parallel hybrid drivetrain, hub-pitch chassis and driver (thesis §3.1)" author="hev-fmu developers" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi_shell 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="hev_vehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -197,7 +197,7 @@
     <ScalarVariable name="slip_rear" valueReference="45" description="Longitudinal slip of the rear tyres" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="ice_state" valueReference="46" description="ICE state: 0 = off (no ignition, at rest), 1 = starting (ignition on, cranked by the EG below the tow speed), 2 = running (ignition on at or above the tow speed; fuelled unless in fuel cut-off), 3 = stopping (ignition off, still turning)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="ice_phase" valueReference="46" description="ICE state: 0 = off (no ignition, at rest), 1 = starting (ignition on, cranked by the EG below the tow speed), 2 = running (ignition on at or above the tow speed; fuelled unless in fuel cut-off), 3 = stopping (ignition off, still turning)" causality="output" variability="discrete" initial="calculated">
       <Integer min="0" max="3"/>
     </ScalarVariable>
     <ScalarVariable name="bat_energy_nominal" valueReference="47" description="Nominal battery energy the plant runs with: nominal voltage x capacity (battery.capacity of the data file, or bat_capacity), E_bat,nominal" causality="calculatedParameter" variability="fixed" initial="calculated">

@@ -57,7 +57,7 @@ impl Vehicle {
     }
 }
 
-/// The values of the `ice_state` output.
+/// The values of the `ice_phase` output (named apart from the HCU's `ice_state`, its start/stop state machine, so that results.csv has one column per name).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum IceStateOutput {
     Off = 0,
@@ -127,7 +127,7 @@ impl Vehicle {
         io[PITCH] = s.chassis.pitch;
         io[SLIP_FRONT] = last.slip_front;
         io[SLIP_REAR] = last.slip_rear;
-        io[ICE_STATE] = IceStateOutput::of(io[ICE_ON], s.ice.running, s.omega_ice) as i32;
+        io[ICE_PHASE] = IceStateOutput::of(io[ICE_ON], s.ice.running, s.omega_ice) as i32;
     }
 }
 

@@ -86,7 +86,7 @@ pub const VARIABLES: &[Variable] = &[
     Variable::real("slip_front", Output, "Longitudinal slip of the front (driven) tyres").unit("1"),
     Variable::real("slip_rear", Output, "Longitudinal slip of the rear tyres").unit("1"),
     Variable::integer(
-        "ice_state",
+        "ice_phase",
         Output,
         "ICE state: 0 = off (no ignition, at rest), 1 = starting (ignition on, cranked by the EG below the tow \
          speed), 2 = running (ignition on at or above the tow speed; fuelled unless in fuel cut-off), 3 = stopping \
@@ -152,4 +152,4 @@ pub const A_SEAT_Z: RealVar = real_var(VARIABLES, "a_seat_z");
 pub const PITCH: RealVar = real_var(VARIABLES, "pitch");
 pub const SLIP_FRONT: RealVar = real_var(VARIABLES, "slip_front");
 pub const SLIP_REAR: RealVar = real_var(VARIABLES, "slip_rear");
-pub const ICE_STATE: IntegerVar = integer_var(VARIABLES, "ice_state");
+pub const ICE_PHASE: IntegerVar = integer_var(VARIABLES, "ice_phase");

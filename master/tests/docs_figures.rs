@@ -16,7 +16,7 @@
 //! new values into the marker and the line's text instead.
 
 // Test helpers may unwrap: a failure there is a failed test.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -53,8 +53,11 @@ fn documents() -> Vec<PathBuf> {
     files
 }
 
+/// A marker's `key=value` pairs.
+type Pairs = Vec<(String, String)>;
+
 /// The marker's command and `key=value` pairs on a line, and the visible text before it.
-fn parse_marker(line: &str) -> Option<(&str, String, Vec<(String, String)>)> {
+fn parse_marker(line: &str) -> Option<(&str, String, Pairs)> {
     let start = line.find(MARKER)?;
     let rest = &line[start + MARKER.len()..];
     let end = rest.find("-->")?;
@@ -85,7 +88,7 @@ fn produce(command: &str, scratch: &Path) -> BTreeMap<String, serde_json::Value>
     let words: Vec<&str> = command.split_whitespace().collect();
     match words.as_slice() {
         ["cycle", file] => {
-            let c = hev_cycle::Cycle::from_csv_file(&root().join(file)).unwrap();
+            let c = hev_cycle::Cycle::from_csv_file(root().join(file)).unwrap();
             BTreeMap::from([
                 ("distance_km".to_owned(), serde_json::json!(c.distance() / 1e3)),
                 ("duration_s".to_owned(), serde_json::json!(c.duration())),

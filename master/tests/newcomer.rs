@@ -271,9 +271,13 @@ fn results_carry_the_cycle_and_the_ice_state_and_plot_draws_them() {
     let mut lines = text.lines();
     let names: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(&names[names.len() - 2..], ["v_cycle", "v_limit"]);
+    let mut unique = names.clone();
+    unique.sort_unstable();
+    unique.dedup();
+    assert_eq!(unique.len(), names.len(), "one column per name");
     let col = |n: &str| names.iter().position(|x| *x == n).unwrap();
     let (v_cycle, v_limit, state, ice_on, fuel_rate) =
-        (col("v_cycle"), col("v_limit"), col("ice_state"), col("ice_on"), col("fuel_rate"));
+        (col("v_cycle"), col("v_limit"), col("ice_phase"), col("ice_on"), col("fuel_rate"));
     let cycle = hev_cycle::Cycle::from_csv_file(std::path::Path::new(&cycle("wltc_3b_extra_high.csv"))).unwrap();
     let mut states = [0usize; 4];
     for line in lines {
@@ -296,11 +300,11 @@ fn results_carry_the_cycle_and_the_ice_state_and_plot_draws_them() {
     // hevsim plot: two runs overlaid (the same run twice is enough to see two series).
     let svg = dir.join("traces.svg");
     let o = out.to_str().unwrap();
-    let r = hevsim(&["plot", o, o, "--columns", "v_veh,soc,ice_state", "--out", svg.to_str().unwrap()]);
+    let r = hevsim(&["plot", o, o, "--columns", "v_veh,soc,ice_phase", "--out", svg.to_str().unwrap()]);
     assert!(r.ok, "{}", r.stderr);
     let svg_text = std::fs::read_to_string(&svg).unwrap();
-    assert!(svg_text.starts_with("<svg") && svg_text.contains("run v_cycle") && svg_text.contains("ice_state"));
-    assert_eq!(svg_text.matches("<polyline").count(), 2 * 4, "v_veh, v_cycle, soc, ice_state per run");
+    assert!(svg_text.starts_with("<svg") && svg_text.contains("run v_cycle") && svg_text.contains("ice_phase"));
+    assert_eq!(svg_text.matches("<polyline").count(), 2 * 4, "v_veh, v_cycle, soc, ice_phase per run");
     let r = hevsim(&["plot", o, "--columns", "nope"]);
     assert!(!r.ok && r.stderr.contains("no run has a column 'nope'"), "{}", r.stderr);
     std::fs::remove_dir_all(&dir).unwrap();
