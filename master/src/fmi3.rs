@@ -138,6 +138,12 @@ impl Instance {
         })
     }
 
+    /// The distinct warnings this instance logged, each prefixed with the instance name
+    /// (as [`crate::fmi2::Instance::warnings`]; FMI 3.0 status codes are the same).
+    pub fn warnings(&self) -> Vec<String> {
+        self.log.warnings().into_iter().map(|w| format!("{}: {w}", self.name)).collect()
+    }
+
     fn check(&self, what: &str, status: c_int) -> Result<(), String> {
         if status >= FMI3_ERROR {
             Err(format!("{}: {what} returned status {status}\n{}", self.name, self.log.recent_problems()))

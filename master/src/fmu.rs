@@ -45,6 +45,14 @@ impl Instance {
         }
     }
 
+    /// The distinct warnings the FMU logged, prefixed with the instance name.
+    pub fn warnings(&self) -> Vec<String> {
+        match self {
+            Instance::Fmi2(i) => i.warnings(),
+            Instance::Fmi3(i) => i.warnings(),
+        }
+    }
+
     forward! {
         /// Start and stop time (FMI 3.0: passed on by `enter_initialization_mode`).
         fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), String>;

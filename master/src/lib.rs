@@ -12,8 +12,9 @@
 //! - [`study`]: `hevsim study`, the thesis's result chapter as figures and a report;
 //! - [`plot`]: the study's small SVG line-plot writer;
 //! - [`case`]: one case (settings, data overrides, cycle, step) → summary, no files unless asked;
-//! - [`sweep`]: `hevsim sweep` / `hevsim merge`, design sweeps in parallel into one table.
-//! - [`ssp`]: the coupled system as an SSP 1.0 package (writer and reader).
+//! - [`sweep`]: `hevsim sweep` / `hevsim merge`, design sweeps in parallel into one table;
+//! - [`ssp`]: the coupled system as an SSP 1.0 package (writer and reader);
+//! - [`traces`]: `hevsim plot`, the traces of runs overlaid.
 
 pub mod case;
 pub mod connections;
@@ -29,3 +30,4 @@ pub mod ssp;
 pub mod study;
 pub mod summary;
 pub mod sweep;
+pub mod traces;

@@ -142,6 +142,9 @@ impl ModelDescription {
                         variability: get("variability").unwrap_or_else(|| "continuous".to_owned()),
                         start: get("start"),
                         unit: get("unit"),
+                        description: get("description"),
+                        min: get("min"),
+                        max: get("max"),
                     };
                     if is_empty {
                         md.variables.push(v);
