@@ -3,6 +3,7 @@
 //! * [`weighting`] — ISO 2631-1 / ISO 8041 frequency weightings as digital biquad cascades;
 //! * [`metrics`] — a_wT (2.1), running r.m.s. a_wS / a_wF (2.2), MTVV, VDV (2.7), vector sum
 //!   (2.5)/(2.6), crest factor;
+//! * [`stream`] — the same metrics accumulated sample by sample (no signal kept);
 //! * [`tip_in`] — tip-in / tip-out metrics (Fig. 2.10, 2.11);
 //! * [`csv`] — a time series from a CSV file, resampled to the filter rate;
 //! * [`comfort_report`] / [`cli`] — the metrics of one CSV column as JSON
@@ -12,12 +13,14 @@
 
 pub mod csv;
 pub mod metrics;
+pub mod stream;
 pub mod tip_in;
 pub mod weighting;
 
 use std::path::Path;
 
 pub use metrics::{AxisFactors, Metrics};
+pub use stream::{MetricsAccumulator, WeightedMetrics};
 pub use tip_in::{tip_in_metrics, TipInConfig, TipInMetrics};
 pub use weighting::{Discretisation, Weighting, WeightingFilter, DEFAULT_RATE_HZ};
 

@@ -242,6 +242,14 @@ impl Cycle {
         CycleCursor { cycle: self, segment: 0 }
     }
 
+    /// [`Cycle::sample`] for a caller that keeps the segment index itself between calls
+    /// (`*segment`, start with 0): the values of [`CycleCursor::sample`] bit for bit, for an
+    /// owner of the cycle that cannot hold a borrowing cursor.
+    pub fn sample_from(&self, segment: &mut usize, t: f64) -> CycleSample {
+        let locus = locate_from(&self.time, segment, t);
+        self.sample_at(locus, t)
+    }
+
     /// The cycles one after the other (a long trip, say WLTC twice). Each next cycle is
     /// shifted in time to start where the previous one ends; the two samples that meet at
     /// that time become one, the earlier cycle's (so its grade and speed limit hold up to the
@@ -432,33 +440,38 @@ impl<'a> CycleCursor<'a> {
     }
 
     fn locate(&mut self, t: f64) -> Locus {
-        let time = &self.cycle.time;
-        let n = time.len();
-        if t.is_nan() || t < time[0] {
-            return Locus::Before;
-        }
-        if t >= time[n - 1] {
-            return Locus::After;
-        }
-        // time[0] <= t < time[n - 1], so the segment exists and the walks below stop.
-        let mut i = self.segment;
-        if t < time[i] {
-            i = time.partition_point(|&x| x <= t).saturating_sub(1);
-        } else {
-            let mut steps = 0;
-            while time[i + 1] <= t {
-                if steps == 8 {
-                    // A long jump ahead: finish with a binary search.
-                    i += time[i + 1..].partition_point(|&x| x <= t);
-                    break;
-                }
-                i += 1;
-                steps += 1;
-            }
-        }
-        self.segment = i;
-        Locus::Segment(i)
+        locate_from(&self.cycle.time, &mut self.segment, t)
     }
+}
+
+/// The locus of `t` in `time`, starting the search at the segment `*segment` (the previous
+/// call's, updated): a short walk ahead, else a binary search.
+fn locate_from(time: &[f64], segment: &mut usize, t: f64) -> Locus {
+    let n = time.len();
+    if t.is_nan() || t < time[0] {
+        return Locus::Before;
+    }
+    if t >= time[n - 1] {
+        return Locus::After;
+    }
+    // time[0] <= t < time[n - 1], so the segment exists and the walks below stop.
+    let mut i = (*segment).min(n - 2);
+    if t < time[i] {
+        i = time.partition_point(|&x| x <= t).saturating_sub(1);
+    } else {
+        let mut steps = 0;
+        while time[i + 1] <= t {
+            if steps == 8 {
+                // A long jump ahead: finish with a binary search.
+                i += time[i + 1..].partition_point(|&x| x <= t);
+                break;
+            }
+            i += 1;
+            steps += 1;
+        }
+    }
+    *segment = i;
+    Locus::Segment(i)
 }
 
 #[cfg(test)]

@@ -268,3 +268,25 @@ fn new_checks_the_rules() {
     check(vec![0.0], vec![0.0], vec![0.0], vec![1.0], CycleErrorKind::TooFewSamples);
     check(vec![], vec![], vec![], vec![], CycleErrorKind::TooFewSamples);
 }
+
+#[test]
+fn sample_from_equals_the_cursor_bit_for_bit_and_survives_a_bad_hint() {
+    let c = Cycle::from_csv_str(
+        "time_s,speed_mps,grade_rad,speed_limit_mps\n0,0,0,10\n1,2,0.01,10\n2.5,3,0,12\n4,0,-0.01,12\n",
+        "test",
+    )
+    .unwrap();
+    let mut cursor = c.cursor();
+    let mut segment = 0;
+    for k in 0..=5000 {
+        let t = k as f64 * 1e-3 - 0.2;
+        let (a, b) = (cursor.sample(t), c.sample_from(&mut segment, t));
+        assert_eq!(
+            (a.speed.to_bits(), a.grade.to_bits(), a.speed_limit.to_bits()),
+            (b.speed.to_bits(), b.grade.to_bits(), b.speed_limit.to_bits()),
+            "t = {t}"
+        );
+    }
+    let mut bad = usize::MAX;
+    assert_eq!(c.sample_from(&mut bad, 1.5), c.sample(1.5));
+}

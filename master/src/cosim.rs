@@ -7,6 +7,8 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use hev_comfort::{WeightedMetrics, Weighting};
+
 use crate::connections::{self, Connection, Side};
 use crate::fmi2::Instance;
 use crate::model_description::{ModelDescription, UnpackedFmu, VarType};
@@ -110,76 +112,102 @@ pub struct Totals {
     /// The smallest battery power at one of those restarts [W] (+∞ without any): a restart
     /// under a high discharge power is one the controller's TC1 forces.
     pub quick_restart_p_bat_min: f64,
-    /// Seat accelerations at every communication point (x, z) [m/s²], for the comfort
-    /// metrics.
-    pub seat_x: Vec<f64>,
-    pub seat_z: Vec<f64>,
+    /// Seat accelerations (x weighted [`SEAT_X_WEIGHTING`], z [`SEAT_Z_WEIGHTING`]) at every
+    /// communication point, filtered and summed as they come (no signal kept; the metrics
+    /// of the whole signal bit for bit); `None` where the communication rate is too low for
+    /// the filter.
+    pub seat_x: Option<WeightedMetrics>,
+    pub seat_z: Option<WeightedMetrics>,
 }
 
-/// One direction of the exchange, grouped by type: VRs to read and write and a buffer.
+/// ISO 2631-1 weighting of the seat's x acceleration (comfort, seat surface).
+pub const SEAT_X_WEIGHTING: Weighting = Weighting::Wd;
+/// ISO 2631-1 weighting of the seat's z acceleration (comfort, seat surface).
+pub const SEAT_Z_WEIGHTING: Weighting = Weighting::Wk;
+
+/// One direction of the exchange, grouped by type, with one `fmi2Get…` call on the source
+/// and one `fmi2Set…` call on the destination per type and step. The get lists carry the
+/// connected outputs first and then the master's probes of that FMU (read in the same
+/// call); the set lists carry the connected inputs first and then the stimulus inputs of
+/// the destination (written in the same call).
 #[derive(Default)]
 struct Transfer {
-    real_from: Vec<u32>,
-    real_to: Vec<u32>,
-    real: Vec<f64>,
-    int_from: Vec<u32>,
-    int_to: Vec<u32>,
-    int: Vec<i32>,
-    bool_from: Vec<u32>,
-    bool_to: Vec<u32>,
-    boolean: Vec<i32>,
+    get_real_vr: Vec<u32>,
+    get_real: Vec<f64>,
+    get_int_vr: Vec<u32>,
+    get_int: Vec<i32>,
+    get_bool_vr: Vec<u32>,
+    get_bool: Vec<i32>,
+    set_real_vr: Vec<u32>,
+    set_real: Vec<f64>,
+    set_int_vr: Vec<u32>,
+    set_bool_vr: Vec<u32>,
+    /// Connections per type (the first entries of the get and set lists).
+    real_links: usize,
 }
 
 impl Transfer {
-    fn new(links: &[Connection], from: Side) -> Self {
+    /// The connections from `from`, then `probe_real` / `probe_bool` read from the source
+    /// and `stimulus_real` written to the destination.
+    fn new(links: &[Connection], from: Side, probe_real: &[u32], probe_bool: &[u32], stimulus_real: &[u32]) -> Self {
         let mut t = Transfer::default();
         for c in links.iter().filter(|c| c.from == from) {
-            match c.var_type {
-                VarType::Real => {
-                    t.real_from.push(c.from_vr);
-                    t.real_to.push(c.to_vr);
-                }
-                VarType::Integer => {
-                    t.int_from.push(c.from_vr);
-                    t.int_to.push(c.to_vr);
-                }
-                VarType::Boolean => {
-                    t.bool_from.push(c.from_vr);
-                    t.bool_to.push(c.to_vr);
-                }
-                VarType::String => {}
-            }
+            let (get, set) = match c.var_type {
+                VarType::Real => (&mut t.get_real_vr, &mut t.set_real_vr),
+                VarType::Integer => (&mut t.get_int_vr, &mut t.set_int_vr),
+                VarType::Boolean => (&mut t.get_bool_vr, &mut t.set_bool_vr),
+                VarType::String => continue,
+            };
+            get.push(c.from_vr);
+            set.push(c.to_vr);
         }
-        t.real = vec![0.0; t.real_from.len()];
-        t.int = vec![0; t.int_from.len()];
-        t.boolean = vec![0; t.bool_from.len()];
+        t.real_links = t.get_real_vr.len();
+        t.get_real_vr.extend_from_slice(probe_real);
+        t.get_bool_vr.extend_from_slice(probe_bool);
+        t.set_real_vr.extend_from_slice(stimulus_real);
+        t.get_real = vec![0.0; t.get_real_vr.len()];
+        t.get_int = vec![0; t.get_int_vr.len()];
+        t.get_bool = vec![0; t.get_bool_vr.len()];
+        t.set_real = vec![0.0; t.set_real_vr.len()];
         t
     }
 
-    /// Reads the source values (no call for a type without connections).
+    /// Reads the source's connected outputs and probes (no call for an empty list).
     fn read(&mut self, src: &mut Instance) -> Result<(), String> {
-        if !self.real_from.is_empty() {
-            src.get_real(&self.real_from, &mut self.real)?;
+        if !self.get_real_vr.is_empty() {
+            src.get_real(&self.get_real_vr, &mut self.get_real)?;
         }
-        if !self.int_from.is_empty() {
-            src.get_integer(&self.int_from, &mut self.int)?;
+        if !self.get_int_vr.is_empty() {
+            src.get_integer(&self.get_int_vr, &mut self.get_int)?;
         }
-        if !self.bool_from.is_empty() {
-            src.get_boolean(&self.bool_from, &mut self.boolean)?;
+        if !self.get_bool_vr.is_empty() {
+            src.get_boolean(&self.get_bool_vr, &mut self.get_bool)?;
         }
         Ok(())
     }
 
-    /// Writes the values read last to the destination's inputs.
-    fn write(&self, dst: &mut Instance) -> Result<(), String> {
-        if !self.real_to.is_empty() {
-            dst.set_real(&self.real_to, &self.real)?;
+    /// The probes read last (after the connected Reals).
+    fn probes_real(&self) -> &[f64] {
+        &self.get_real[self.real_links..]
+    }
+
+    /// The stimulus values written with the next [`Self::write`].
+    fn stimulus_mut(&mut self) -> &mut [f64] {
+        &mut self.set_real[self.real_links..]
+    }
+
+    /// Writes the values read last and the stimulus to the destination's inputs.
+    fn write(&mut self, dst: &mut Instance) -> Result<(), String> {
+        let n = self.real_links;
+        self.set_real[..n].copy_from_slice(&self.get_real[..n]);
+        if !self.set_real_vr.is_empty() {
+            dst.set_real(&self.set_real_vr, &self.set_real)?;
         }
-        if !self.int_to.is_empty() {
-            dst.set_integer(&self.int_to, &self.int)?;
+        if !self.set_int_vr.is_empty() {
+            dst.set_integer(&self.set_int_vr, &self.get_int[..self.set_int_vr.len()])?;
         }
-        if !self.bool_to.is_empty() {
-            dst.set_boolean(&self.bool_to, &self.boolean)?;
+        if !self.set_bool_vr.is_empty() {
+            dst.set_boolean(&self.set_bool_vr, &self.get_bool[..self.set_bool_vr.len()])?;
         }
         Ok(())
     }
@@ -253,7 +281,8 @@ impl OutputSet {
     }
 }
 
-/// Value references the master reads every step for the summary.
+/// Value references the master reads every step for the summary, and those of the
+/// stimulus inputs.
 struct Probes {
     plant_real: [u32; 7], // v_veh, p_bat, soc, fuel_mass, i_bat, a_seat_x, a_seat_z
     plant_distance: u32,
@@ -263,6 +292,15 @@ struct Probes {
     plant_pedals: [u32; 2],
     hcu_v_limit: u32,
 }
+
+/// Positions of the plant probes in [`Probes::plant_real`].
+const V_VEH: usize = 0;
+const P_BAT: usize = 1;
+const SOC: usize = 2;
+const FUEL_MASS: usize = 3;
+const I_BAT: usize = 4;
+const A_SEAT_X: usize = 5;
+const A_SEAT_Z: usize = 6;
 
 fn vr_of(md: &ModelDescription, name: &str) -> Result<u32, String> {
     md.variable(name)
@@ -353,9 +391,10 @@ impl CoSimulation {
             plant_pedals: [vr_of(&plant_md, "pedal_acc_in")?, vr_of(&plant_md, "pedal_brake_in")?],
             hcu_v_limit: vr_of(&hcu_md, "v_limit")?,
         };
+        let ice_on_probe: Vec<u32> = probes.hcu_ice_on.into_iter().collect();
         let mut sim = CoSimulation {
-            to_hcu: Transfer::new(&links, Side::Plant),
-            to_plant: Transfer::new(&links, Side::Hcu),
+            to_hcu: Transfer::new(&links, Side::Plant, &probes.plant_real, &[], &[probes.hcu_v_limit]),
+            to_plant: Transfer::new(&links, Side::Hcu, &[], &ice_on_probe, &[probes.plant_v_cycle, probes.plant_grade]),
             plant_out: OutputSet::new(&plant_md),
             hcu_out: OutputSet::new(&hcu_md),
             probes,
@@ -372,6 +411,10 @@ impl CoSimulation {
         sim.plant.enter_initialization_mode()?;
         sim.hcu.enter_initialization_mode()?;
         sim.feed(first)?;
+        // The stimulus first on its own: the initial outputs depend on it.
+        let p = &sim.probes;
+        sim.plant.set_real(&[p.plant_v_cycle, p.plant_grade], &sim.to_plant.set_real[sim.to_plant.real_links..])?;
+        sim.hcu.set_real(&[p.hcu_v_limit], &sim.to_hcu.set_real[sim.to_hcu.real_links..])?;
         for _ in 0..2 {
             sim.to_hcu.read(&mut sim.plant)?;
             sim.to_hcu.write(&mut sim.hcu)?;
@@ -388,13 +431,15 @@ impl CoSimulation {
         self.plant_out.names.iter().chain(&self.hcu_out.names).cloned().collect()
     }
 
+    /// Puts the stimulus `d` into the next writes to both FMUs (open-loop pedals, which
+    /// only manoeuvres prescribe, are set at once).
     fn feed(&mut self, d: Drive) -> Result<(), String> {
-        let p = &self.probes;
-        self.plant.set_real(&[p.plant_v_cycle, p.plant_grade], &[d.v_cycle.max(0.0), d.grade])?;
+        self.to_plant.stimulus_mut().copy_from_slice(&[d.v_cycle.max(0.0), d.grade]);
+        self.to_hcu.stimulus_mut()[0] = d.v_limit.max(0.0);
         if let Some((acc, brake)) = d.pedals {
-            self.plant.set_real(&p.plant_pedals, &[acc.clamp(0.0, 1.0), brake.clamp(0.0, 1.0)])?;
+            self.plant.set_real(&self.probes.plant_pedals, &[acc.clamp(0.0, 1.0), brake.clamp(0.0, 1.0)])?;
         }
-        self.hcu.set_real(&[p.hcu_v_limit], &[d.v_limit.max(0.0)])
+        Ok(())
     }
 
     /// Runs the stimulus to its end (or `stop`), writing results every `output_interval`
@@ -417,18 +462,24 @@ impl CoSimulation {
         }
         writeln!(results).map_err(io)?;
         let mut totals = Totals::default();
+        totals.seat_x = WeightedMetrics::new(SEAT_X_WEIGHTING, 1.0 / h).ok();
+        totals.seat_z = WeightedMetrics::new(SEAT_Z_WEIGHTING, 1.0 / h).ok();
+        // The outputs after initialisation: the first step's inputs and the initial probes.
+        self.to_hcu.read(&mut self.plant)?;
+        self.to_plant.read(&mut self.hcu)?;
         let mut probe = [0.0; 7];
-        totals.seat_x = Vec::with_capacity(n as usize);
-        totals.seat_z = Vec::with_capacity(n as usize);
-        self.plant.get_real(&self.probes.plant_real, &mut probe)?;
-        totals.soc_initial = probe[2];
-        totals.soc_min = probe[2];
-        totals.soc_max = probe[2];
+        probe.copy_from_slice(self.to_hcu.probes_real());
+        totals.soc_initial = probe[SOC];
+        totals.soc_min = probe[SOC];
+        totals.soc_max = probe[SOC];
         totals.quick_restart_p_bat_min = f64::INFINITY;
         let mut ice_was_on = false;
         let mut ice_stopped_at = f64::NEG_INFINITY;
         let mut drive = stimulus.at(0.0);
         let report_every = (n / 200).max(1);
+        let profile = self.config.profile;
+        let now = || profile.then(std::time::Instant::now);
+        let since = |a: Option<std::time::Instant>| a.map_or(0.0, |a| a.elapsed().as_secs_f64());
         for k in 0..=n {
             let t = k as f64 * h;
             if k % every == 0 {
@@ -440,68 +491,61 @@ impl CoSimulation {
             if k % report_every == 0 {
                 progress(k as f64 / n as f64);
             }
-            let profile = self.config.profile;
-            let clock = profile.then(std::time::Instant::now);
-            let lap = |c: &Option<std::time::Instant>| c.map_or(0.0, |c| c.elapsed().as_secs_f64());
+            // One set per FMU and type (connected inputs and stimulus), one step each, one
+            // get per FMU and type (connected outputs and probes). Jacobi: both from the
+            // values at t; Gauss–Seidel: the controller sees the plant's new outputs.
+            let started = now();
             self.feed(drive)?;
-            self.to_hcu.read(&mut self.plant)?;
-            self.to_plant.read(&mut self.hcu)?;
-            self.to_hcu.write(&mut self.hcu)?;
             self.to_plant.write(&mut self.plant)?;
-            let exchanged = lap(&clock);
-            match self.config.order {
-                Order::Jacobi => {
-                    self.plant.do_step(t, h)?;
-                    let p = lap(&clock);
-                    self.hcu.do_step(t, h)?;
-                    totals.time_plant += p - exchanged;
-                    totals.time_hcu += lap(&clock) - p;
-                }
-                Order::GaussSeidel => {
-                    self.plant.do_step(t, h)?;
-                    let p = lap(&clock);
-                    self.to_hcu.read(&mut self.plant)?;
-                    self.to_hcu.write(&mut self.hcu)?;
-                    let x = lap(&clock);
-                    self.hcu.do_step(t, h)?;
-                    totals.time_plant += p - exchanged;
-                    totals.time_exchange += x - p;
-                    totals.time_hcu += lap(&clock) - x;
-                }
+            if self.config.order == Order::Jacobi {
+                self.to_hcu.write(&mut self.hcu)?;
             }
+            let c = now();
+            self.plant.do_step(t, h)?;
+            totals.time_plant += since(c);
+            self.to_hcu.read(&mut self.plant)?;
+            if self.config.order == Order::GaussSeidel {
+                self.to_hcu.write(&mut self.hcu)?;
+            }
+            let c = now();
+            self.hcu.do_step(t, h)?;
+            totals.time_hcu += since(c);
+            self.to_plant.read(&mut self.hcu)?;
             // Summary probes at the end of the step.
-            let probe_clock = profile.then(std::time::Instant::now);
-            self.plant.get_real(&self.probes.plant_real, &mut probe)?;
+            probe.copy_from_slice(self.to_hcu.probes_real());
             // The stimulus at the next communication point: compared with the plant's new
             // state now, fed to the FMUs in the next step.
             let next = stimulus.at((k + 1) as f64 * h);
-            let err = next.v_cycle - probe[0];
+            let err = next.v_cycle - probe[V_VEH];
             totals.speed_error_sq_integral += err * err * h;
             totals.speed_error_max = totals.speed_error_max.max(err.abs());
             totals.distance_cycle += 0.5 * (drive.v_cycle + next.v_cycle) * h;
             drive = next;
-            if probe[1] > 0.0 {
-                totals.energy_bat_out += probe[1] * h;
+            let p_bat = probe[P_BAT];
+            if p_bat > 0.0 {
+                totals.energy_bat_out += p_bat * h;
             } else {
-                totals.energy_bat_in -= probe[1] * h;
+                totals.energy_bat_in -= p_bat * h;
             }
-            totals.p_bat_max = totals.p_bat_max.max(probe[1]);
-            totals.p_bat_min = totals.p_bat_min.min(probe[1]);
-            totals.i_bat_max = totals.i_bat_max.max(probe[4]);
-            totals.i_bat_min = totals.i_bat_min.min(probe[4]);
-            totals.soc_min = totals.soc_min.min(probe[2]);
-            totals.soc_max = totals.soc_max.max(probe[2]);
-            totals.seat_x.push(probe[5]);
-            totals.seat_z.push(probe[6]);
-            if let Some(vr) = self.probes.hcu_ice_on {
-                let mut on = [0];
-                self.hcu.get_boolean(&[vr], &mut on)?;
-                let on = on[0] != 0;
+            totals.p_bat_max = totals.p_bat_max.max(p_bat);
+            totals.p_bat_min = totals.p_bat_min.min(p_bat);
+            totals.i_bat_max = totals.i_bat_max.max(probe[I_BAT]);
+            totals.i_bat_min = totals.i_bat_min.min(probe[I_BAT]);
+            totals.soc_min = totals.soc_min.min(probe[SOC]);
+            totals.soc_max = totals.soc_max.max(probe[SOC]);
+            if let Some(seat) = totals.seat_x.as_mut() {
+                seat.push(probe[A_SEAT_X]);
+            }
+            if let Some(seat) = totals.seat_z.as_mut() {
+                seat.push(probe[A_SEAT_Z]);
+            }
+            if let Some(&on) = self.to_plant.get_bool.last().filter(|_| self.probes.hcu_ice_on.is_some()) {
+                let on = on != 0;
                 if on && !ice_was_on {
                     totals.ice_starts += 1;
                     if t + h - ice_stopped_at < 2.0 {
                         totals.ice_quick_restarts += 1;
-                        totals.quick_restart_p_bat_min = totals.quick_restart_p_bat_min.min(probe[1]);
+                        totals.quick_restart_p_bat_min = totals.quick_restart_p_bat_min.min(p_bat);
                     }
                 }
                 if !on && ice_was_on {
@@ -512,13 +556,17 @@ impl CoSimulation {
                 }
                 ice_was_on = on;
             }
-            totals.time_exchange += exchanged + lap(&probe_clock);
             totals.steps += 1;
+            totals.time_exchange += since(started);
         }
         progress(1.0);
         totals.duration = n as f64 * h;
-        totals.soc_final = probe[2];
-        totals.fuel_mass = probe[3];
+        if profile {
+            // The loop's time less the FMUs' steps.
+            totals.time_exchange -= totals.time_plant + totals.time_hcu;
+        }
+        totals.soc_final = probe[SOC];
+        totals.fuel_mass = probe[FUEL_MASS];
         let mut d = [0.0];
         self.plant.get_real(&[self.probes.plant_distance], &mut d)?;
         totals.distance = d[0];

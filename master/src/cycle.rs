@@ -1,6 +1,7 @@
 //! A drive cycle (`hev_cycle`) as the master's stimulus: cycle speed and grade for the
 //! plant, speed limit for the controller, linearly interpolated at every communication
-//! point (`Cycle::sample`, a binary search over the samples — no allocation per step).
+//! point (`Cycle::sample_from`: the segment of the previous call is kept, so a step costs
+//! one comparison instead of a binary search; the same values bit for bit).
 
 use std::path::Path;
 
@@ -11,6 +12,8 @@ use crate::cosim::{Drive, Stimulus};
 /// A cycle as stimulus.
 pub struct CycleStimulus {
     cycle: Cycle,
+    /// The cycle segment of the last sample (the search starts there).
+    segment: usize,
 }
 
 impl CycleStimulus {
@@ -21,7 +24,7 @@ impl CycleStimulus {
     }
 
     pub fn new(cycle: Cycle) -> Self {
-        CycleStimulus { cycle }
+        CycleStimulus { cycle, segment: 0 }
     }
 
     pub fn name(&self) -> &str {
@@ -35,7 +38,7 @@ impl CycleStimulus {
 
 impl Stimulus for CycleStimulus {
     fn at(&mut self, t: f64) -> Drive {
-        let s = self.cycle.sample(t);
+        let s = self.cycle.sample_from(&mut self.segment, t);
         Drive { v_cycle: s.speed, grade: s.grade, v_limit: s.speed_limit, pedals: None }
     }
 

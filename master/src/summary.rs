@@ -1,7 +1,7 @@
 //! `summary.json` of a run, and the short table `hevsim run` prints.
 
-use hev_comfort::metrics::{metrics, vector_sum, AxisFactors, Metrics};
-use hev_comfort::weighting::{Weighting, WeightingFilter};
+use hev_comfort::metrics::{vector_sum, AxisFactors, Metrics};
+use hev_comfort::WeightedMetrics;
 use serde::Serialize;
 
 use crate::cosim::Totals;
@@ -81,15 +81,10 @@ impl From<Metrics> for SeatMetrics {
     }
 }
 
-/// Metrics of a seat acceleration sampled at every communication step, weighted with `w`.
-fn seat(samples: &[f64], w: Weighting, step: f64) -> Option<SeatMetrics> {
-    let fs = 1.0 / step;
-    let mut filter = WeightingFilter::new(w, fs).ok()?;
-    if samples.is_empty() {
-        return None;
-    }
-    let weighted = filter.filter_primed(samples);
-    Some(metrics(&weighted, fs).into())
+/// Metrics of a seat acceleration the co-simulation weighted and accumulated (`None`:
+/// no samples, or a rate too low for the filter).
+fn seat(stream: Option<&WeightedMetrics>) -> Option<SeatMetrics> {
+    stream.and_then(WeightedMetrics::metrics).map(SeatMetrics::from)
 }
 
 /// Fuel and battery data the summary needs (from the vehicle data file).
@@ -110,8 +105,8 @@ impl Summary {
         let per_100km = |l: f64| if t.distance > 0.0 { l / (t.distance / 1e5) } else { 0.0 };
         let delta_battery = (t.soc_initial - t.soc_final) * fuel.battery_energy;
         let fuel_corrected = t.fuel_mass + delta_battery / (SOC_CORRECTION_EFFICIENCY * fuel.lower_heating_value);
-        let seat_x = seat(&t.seat_x, Weighting::Wd, step);
-        let seat_z = seat(&t.seat_z, Weighting::Wk, step);
+        let seat_x = seat(t.seat_x.as_ref());
+        let seat_z = seat(t.seat_z.as_ref());
         let seat_sum = match (seat_x, seat_z) {
             (Some(x), Some(z)) => Some(vector_sum(x.a_wT, 0.0, z.a_wT, AxisFactors::COMFORT_SEAT)),
             _ => None,
