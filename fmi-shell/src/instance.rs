@@ -87,6 +87,48 @@ trait Scalar: Copy {
     fn store_mut(values: &mut Values) -> &mut Vec<Self>;
     /// A reason to refuse `self` for `var`, if there is one.
     fn invalid(self, var: &Variable) -> Option<String>;
+    /// Whether `self` passes [`Scalar::invalid`] for a variable with the range `[min, max]`
+    /// (±∞ where the variable has no minimum / maximum): the hot path's check, no message.
+    fn acceptable(self, min: f64, max: f64) -> bool;
+}
+
+/// A value reference resolved once at instantiation: what the getters and setters need on
+/// their hot path, in 24 bytes (the table's [`Variable`] is only read to explain a refusal).
+#[derive(Clone, Copy, Debug)]
+struct Access {
+    kind: Kind,
+    /// Slot in the typed store of [`Values`].
+    index: u32,
+    /// Bit `1 << SetPhase` for each phase in which a setter may change the variable.
+    settable: u8,
+    /// Accepted range (±∞ without min / max).
+    min: f64,
+    max: f64,
+}
+
+/// The bit of `phase` in [`Access::settable`].
+fn phase_bit(phase: SetPhase) -> u8 {
+    match phase {
+        SetPhase::BeforeInitialization => 1,
+        SetPhase::InitializationMode => 2,
+        SetPhase::Simulation => 4,
+    }
+}
+
+/// The [`Access`] of every variable of `table` (index = value reference).
+fn accesses(table: &[Variable], slots: &[Slot]) -> Vec<Access> {
+    let phases = [SetPhase::BeforeInitialization, SetPhase::InitializationMode, SetPhase::Simulation];
+    table
+        .iter()
+        .zip(slots)
+        .map(|(v, s)| Access {
+            kind: s.kind,
+            index: u32::try_from(s.index).unwrap_or(u32::MAX),
+            settable: phases.iter().filter(|&&p| v.settable_in(p)).fold(0, |bits, &p| bits | phase_bit(p)),
+            min: v.min.unwrap_or(f64::NEG_INFINITY),
+            max: v.max.unwrap_or(f64::INFINITY),
+        })
+        .collect()
 }
 
 fn range_problem(x: f64, var: &Variable) -> Option<String> {
@@ -111,6 +153,9 @@ impl Scalar for f64 {
         }
         range_problem(self, var)
     }
+    fn acceptable(self, min: f64, max: f64) -> bool {
+        self.is_finite() && self >= min && self <= max
+    }
 }
 
 impl Scalar for i32 {
@@ -123,6 +168,10 @@ impl Scalar for i32 {
     }
     fn invalid(self, var: &Variable) -> Option<String> {
         range_problem(f64::from(self), var)
+    }
+    fn acceptable(self, min: f64, max: f64) -> bool {
+        let x = f64::from(self);
+        x >= min && x <= max
     }
 }
 
@@ -137,6 +186,9 @@ impl Scalar for bool {
     fn invalid(self, _: &Variable) -> Option<String> {
         None
     }
+    fn acceptable(self, _: f64, _: f64) -> bool {
+        true
+    }
 }
 
 /// One FMU instance.
@@ -147,6 +199,8 @@ pub struct Instance<M: Model> {
     resource_dir: Option<PathBuf>,
     resource_problem: Option<String>,
     slots: Vec<Slot>,
+    /// Per value reference: kind, slot, settable phases and range, resolved once.
+    access: Vec<Access>,
     values: Values,
     model: Option<M>,
     /// Parameter values `model` was configured from.
@@ -202,6 +256,7 @@ impl<M: Model> Instance<M> {
             phase: Phase::Instantiated,
             resource_dir,
             resource_problem,
+            access: accesses(table, &slots),
             slots,
             values: Values::from_table(table),
             model: None,
@@ -426,10 +481,15 @@ impl<M: Model> Instance<M> {
         if vrs.len() != out.len() {
             return self.fail(&format!("{function}: {} value references but {} values", vrs.len(), out.len()));
         }
+        let store = T::store(&self.values);
         for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            match self.resolve(function, *vr, T::KIND) {
-                Ok((index, _)) => *slot = convert(T::store(&self.values)[index]),
-                Err(e) => return self.fail(&e),
+            match self.access.get(*vr as usize) {
+                Some(a) if a.kind == T::KIND => *slot = convert(store[a.index as usize]),
+                // The table lookup only to explain the refusal.
+                _ => {
+                    let e = self.resolve(function, *vr, T::KIND).err().unwrap_or_default();
+                    return self.fail(&e);
+                }
             }
         }
         Status::Ok
@@ -455,6 +515,24 @@ impl<M: Model> Instance<M> {
         let Some(phase) = self.set_phase() else {
             return Status::Error;
         };
+        // Hot path: every value checked against its pre-resolved access (kind, phase, range,
+        // finiteness) without touching the table; a refusal is explained by the full check.
+        let bit = phase_bit(phase);
+        let accepted = vrs.iter().zip(values).all(|(vr, value)| {
+            self.access
+                .get(*vr as usize)
+                .is_some_and(|a| a.kind == T::KIND && a.settable & bit != 0 && convert(*value).acceptable(a.min, a.max))
+        });
+        if accepted {
+            let store = T::store_mut(&mut self.values);
+            for (vr, value) in vrs.iter().zip(values) {
+                store[self.access[*vr as usize].index as usize] = convert(*value);
+            }
+            if phase != SetPhase::Simulation {
+                self.initial_values_stale = true;
+            }
+            return Status::Ok;
+        }
         for (vr, value) in vrs.iter().zip(values) {
             let var = match self.resolve(function, *vr, T::KIND) {
                 Ok((_, var)) => var,

@@ -1,7 +1,9 @@
 //! Solver benchmark (SPEC §10): DP solve time for 1800 steps (WLTC 3b) and 3646 steps
 //! (WLTC twice, 3600 s, followed by the first 46 s of WLTC once more: the length of the
-//! thesis's Graz cycle) at 64 and 4096 SOC points, single thread; and the quasistatic
-//! forward pass over WLTC with a given schedule. Best of 5 (forward pass: of 200).
+//! thesis's Graz cycle) at 64 and 4096 SOC points, on rayon's default pool (every core; from
+//! `PARALLEL_NODES` nodes per step the recursion runs in parallel) and on one thread; and
+//! the quasistatic forward pass over WLTC with a given schedule. Best of 5 (forward pass: of
+//! 200).
 //! `cargo bench -p hev_pcs --bench dp`
 
 use std::time::{Duration, Instant};
@@ -23,8 +25,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let one = model.profile(&wltc, 1.0, 0.5, &line)?;
     println!("profile precalculation, WLTC 1800 steps: {:?}", t.elapsed());
     let long: CycleProfile = one.concatenated(&one)?.concatenated(&one.truncated(46))?;
-    for (name, prof, soc_init, soc_final) in
-        [("WLTC, 1800 steps, 0.5 -> 0.5", &one, 0.5, 0.5), ("3646 steps, 0.9 -> 0.3", &long, 0.9, 0.3)]
+    let single = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    let cases = [("WLTC, 1800 steps, 0.5 -> 0.5", &one, 0.5, 0.5), ("3646 steps, 0.9 -> 0.3", &long, 0.9, 0.3)];
+    for ((name, prof, soc_init, soc_final), threads) in
+        cases.iter().map(|c| (*c, "all threads")).chain(cases.iter().map(|c| (*c, "1 thread")))
     {
         for grid in [64, 4096] {
             let mut o = DpOptions::from_data(&data, soc_init);
@@ -34,21 +38,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let mut solver = DpSolver::new(prof.len(), grid, o.layers(&model))?;
             let setup = t.elapsed();
             let mut plan = None;
-            let time = best(5, || {
+            let mut run = || {
                 let t = Instant::now();
                 plan = solver.solve(&model, prof, &o).ok();
                 t.elapsed()
-            });
+            };
+            let time = if threads == "1 thread" { single.install(|| best(5, run)) } else { best(5, &mut run) };
             match plan {
                 Some(p) => println!(
-                    "{name}, grid {grid}: solve {:.2} ms (set-up {:.2} ms); fuel {:.4} kg, final SOC {:.4}, {} switches",
+                    "{name}, grid {grid}, {threads}: solve {:.2} ms (set-up {:.2} ms); fuel {:.4} kg, final SOC {:.4}, {} switches",
                     time.as_secs_f64() * 1e3,
                     setup.as_secs_f64() * 1e3,
                     p.fuel,
                     p.final_soc,
                     p.switches
                 ),
-                None => println!("{name}, grid {grid}: infeasible"),
+                None => println!("{name}, grid {grid}, {threads}: infeasible"),
             }
         }
     }

@@ -158,6 +158,129 @@ fn interp<T: Copy + Into<f64>>(row: &[T], x0: f64, inv_dx: f64, x: f64) -> f64 {
 /// Largest cost-to-go table [f32 elements] a workspace allocates (1 GiB).
 pub const MAX_COST_TO_GO: usize = 1 << 28;
 
+/// Nodes per chunk of the recursion (the unit of work of a thread; its grid positions fit
+/// the L1 cache).
+const CHUNK: usize = 512;
+
+/// From this many nodes per step (grid × layers) the recursion runs on the rayon thread
+/// pool; below, the synchronisation per step costs more than it saves.
+pub const PARALLEL_NODES: usize = 2048;
+
+/// The SOC grid nodes and their circuit values (U_oc, U_oc², 4 R_i).
+struct Nodes<'a> {
+    soc: &'a [f64],
+    u: &'a [f64],
+    u2: &'a [f64],
+    r4: &'a [f64],
+}
+
+/// The SOC window and the battery's current limits, as the recursion uses them.
+struct Limits {
+    x0: f64,
+    x1: f64,
+    inv_dx: f64,
+    /// Δt / Q: SOC change per ampere.
+    k_soc: f64,
+    i_lo: f64,
+    i_hi: f64,
+    x_lo: f64,
+    x_hi: f64,
+}
+
+/// What one step of the profile gives the recursion: battery power and fuel per control,
+/// whether the power limits allow each, the infeasibility cost Φ and the start penalty.
+struct StepData {
+    p_off: f64,
+    p_on: f64,
+    p_start: f64,
+    fuel_on: f64,
+    fuel_start: f64,
+    off_ok: bool,
+    on_ok: bool,
+    start_ok: bool,
+    phi: f64,
+    pen: f64,
+}
+
+/// Grid positions of the next SOC (3.101), (3.102) for the nodes `start..start + out.len()`
+/// under the battery power `p`, in the cancellation-free form I = 2P / (U + √(U² − 4 R P)),
+/// or −1 where the combination is infeasible (all −1 without a square root when the power
+/// itself is not allowed). Branch-free, so the loop vectorises.
+#[inline(always)]
+fn positions(nodes: &Nodes, lim: &Limits, p: f64, ok: bool, hold_at_max: bool, start: usize, out: &mut [f64]) {
+    if !ok {
+        out.fill(-1.0);
+        return;
+    }
+    let end = start + out.len();
+    let (soc, u, u2, r4) = (&nodes.soc[start..end], &nodes.u[start..end], &nodes.u2[start..end], &nodes.r4[start..end]);
+    for (i, o) in out.iter_mut().enumerate() {
+        let disc = u2[i] - r4[i] * p;
+        let cur = 2.0 * p / (u[i] + disc.max(0.0).sqrt());
+        let raw = soc[i] - cur * lim.k_soc;
+        let nx = if hold_at_max { raw.min(lim.x1) } else { raw };
+        let feasible = (disc >= 0.0) & (cur <= lim.i_hi) & (cur >= lim.i_lo) & (nx >= lim.x_lo) & (nx <= lim.x_hi);
+        *o = if feasible { ((nx - lim.x0) * lim.inv_dx).max(0.0) } else { -1.0 };
+    }
+}
+
+/// J_{k+1} at a grid position (linear between nodes), or Φ + J_{k+1}(χ_i) where the
+/// position is infeasible (−1: the state stays where it was).
+#[inline(always)]
+fn cost_at(row: &[f64], pos: f64, i: usize, phi: f64) -> f64 {
+    if pos >= 0.0 {
+        let j = (pos as usize).min(row.len() - 2);
+        let f = (pos - j as f64).min(1.0);
+        row[j] + f * (row[j + 1] - row[j])
+    } else {
+        phi + row[i]
+    }
+}
+
+/// One step of the recursion (3.85) for the nodes `start..start + out0.len()`: J_k of
+/// layer 0 (ICE off before) into `out0` and, with two layers, of layer 1 (ICE on before)
+/// into `out1`, from J_{k+1} in `next` (layer-major, `g` nodes per layer).
+#[allow(clippy::too_many_arguments)]
+fn recursion_chunk(
+    nodes: &Nodes,
+    lim: &Limits,
+    s: &StepData,
+    next: &[f64],
+    start: usize,
+    out0: &mut [f64],
+    out1: &mut [f64],
+    g: usize,
+    layers: usize,
+) {
+    let m = out0.len();
+    let mut pos_off = [0.0; CHUNK];
+    let mut pos_on = [0.0; CHUNK];
+    let mut pos_start = [0.0; CHUNK];
+    positions(nodes, lim, s.p_off, s.off_ok, true, start, &mut pos_off[..m]);
+    positions(nodes, lim, s.p_on, s.on_ok, false, start, &mut pos_on[..m]);
+    let next_off = &next[0..g];
+    let next_on = &next[(layers - 1) * g..layers * g];
+    if layers == 1 {
+        for (c, o) in out0.iter_mut().enumerate() {
+            let i = start + c;
+            let c_off = cost_at(next_off, pos_off[c], i, s.phi);
+            let c_on = s.fuel_on + cost_at(next_on, pos_on[c], i, s.phi);
+            *o = c_off.min(c_on);
+        }
+    } else {
+        positions(nodes, lim, s.p_start, s.start_ok, false, start, &mut pos_start[..m]);
+        for c in 0..m {
+            let i = start + c;
+            let c_off = cost_at(next_off, pos_off[c], i, s.phi);
+            let c_on = s.fuel_on + cost_at(next_on, pos_on[c], i, s.phi);
+            // Layer 0: the ICE was off, "on" is a start; layer 1: it was running.
+            let c_start = s.fuel_start + cost_at(next_on, pos_start[c], i, s.phi);
+            out0[c] = c_off.min(c_start + s.pen);
+            out1[c] = c_off.min(c_on);
+        }
+    }
+}
+
 /// Workspace of the solver: allocated once for a number of steps and grid points.
 #[derive(Clone, Debug)]
 pub struct DpSolver {
@@ -170,10 +293,8 @@ pub struct DpSolver {
     cur: Vec<f64>,
     node_soc: Vec<f64>,
     node_u: Vec<f64>,
+    node_u2: Vec<f64>,
     node_r: Vec<f64>,
-    pos_off: Vec<f64>,
-    pos_on: Vec<f64>,
-    pos_start: Vec<f64>,
     /// Start penalty of the last backward recursion [kg] (`None`: not solved yet).
     solved_penalty: Option<f64>,
     /// SOC grid of the last backward recursion: first node and 1 / spacing.
@@ -214,10 +335,8 @@ impl DpSolver {
             cur: vec![0.0; layers * grid],
             node_soc: vec![0.0; grid],
             node_u: vec![0.0; grid],
+            node_u2: vec![0.0; grid],
             node_r: vec![0.0; grid],
-            pos_off: vec![0.0; grid],
-            pos_on: vec![0.0; grid],
-            pos_start: vec![0.0; grid],
             solved_penalty: None,
             x0: 0.0,
             inv_dx: 1.0,
@@ -288,72 +407,61 @@ impl DpSolver {
                 self.j[(n * layers + l) * g + i] = c as f32;
             }
         }
-        let phi = options.infeasible_penalty;
-        let pen = options.start_penalty;
         let k_soc = dt / model.capacity();
-        let (i_lo, i_hi) = (model.i_charge_max, model.i_discharge_max);
-        let (x_lo, x_hi) = (x0 - 1e-12, x1 + 1e-12);
         // (3.85): backward recursion. Per node: U², 4 R_i and U precalculated; the power
         // limits do not depend on the SOC and are checked once per step.
         for i in 0..g {
             self.node_r[i] *= 4.0;
+            self.node_u2[i] = self.node_u[i] * self.node_u[i];
         }
+        let nodes = Nodes { soc: &self.node_soc, u: &self.node_u, u2: &self.node_u2, r4: &self.node_r };
+        let limits = Limits {
+            x0,
+            x1,
+            inv_dx,
+            k_soc,
+            i_lo: model.i_charge_max,
+            i_hi: model.i_discharge_max,
+            x_lo: x0 - 1e-12,
+            x_hi: x1 + 1e-12,
+        };
+        let parallel = g * layers >= PARALLEL_NODES;
         for k in (0..n).rev() {
             let s = &profile.steps[k];
-            let (p_off, p_on, fuel_on) = (s.p_bat_off, s.p_bat_on, s.fuel_on);
-            let (p_start, fuel_start) = (s.p_bat_start, s.fuel_start);
             let power_ok = |p: f64| p <= model.p_discharge_max && p >= model.p_charge_max - 1e-6;
-            let (off_ok, on_ok) = (power_ok(p_off) && !s.ice_required, power_ok(p_on));
-            let start_ok = power_ok(p_start);
-            // Pass 1, branch-free (vectorisable): (3.101) and (3.102) per node, in the
-            // cancellation-free form I = 2P / (U + √(U² − 4 R P)); the next SOC as a grid
-            // position, or −1 where the combination is infeasible.
-            let position = |x: f64, u: f64, r4: f64, p: f64, ok: bool, hold_at_max: bool| {
-                let disc = u * u - r4 * p;
-                let cur = 2.0 * p / (u + disc.max(0.0).sqrt());
-                let raw = x - cur * k_soc;
-                let nx = if hold_at_max { raw.min(x1) } else { raw };
-                let feasible = ok & (disc >= 0.0) & (cur <= i_hi) & (cur >= i_lo) & (nx >= x_lo) & (nx <= x_hi);
-                if feasible {
-                    ((nx - x0) * inv_dx).max(0.0)
-                } else {
-                    -1.0
-                }
+            let step = StepData {
+                p_off: s.p_bat_off,
+                p_on: s.p_bat_on,
+                p_start: s.p_bat_start,
+                fuel_on: s.fuel_on,
+                fuel_start: s.fuel_start,
+                off_ok: power_ok(s.p_bat_off) && !s.ice_required,
+                on_ok: power_ok(s.p_bat_on),
+                start_ok: power_ok(s.p_bat_start),
+                phi: options.infeasible_penalty,
+                pen: options.start_penalty,
             };
-            for i in 0..g {
-                let (x, u, r4) = (self.node_soc[i], self.node_u[i], self.node_r[i]);
-                self.pos_off[i] = position(x, u, r4, p_off, off_ok, true);
-                self.pos_on[i] = position(x, u, r4, p_on, on_ok, false);
-            }
-            if layers == 2 {
-                for i in 0..g {
-                    let (x, u, r4) = (self.node_soc[i], self.node_u[i], self.node_r[i]);
-                    self.pos_start[i] = position(x, u, r4, p_start, start_ok, false);
-                }
-            }
-            // Pass 2: interpolation of J_{k+1}, minimum over ζ.
-            let next_off = &self.next[0..g];
-            let next_on = &self.next[(layers - 1) * g..layers * g];
-            let last = g - 2;
-            let at = |row: &[f64], pos: f64, i: usize| {
-                if pos >= 0.0 {
-                    let j = (pos as usize).min(last);
-                    let f = (pos - j as f64).min(1.0);
-                    row[j] + f * (row[j + 1] - row[j])
-                } else {
-                    phi + row[i]
-                }
-            };
-            for i in 0..g {
-                let c_off = at(next_off, self.pos_off[i], i);
-                let c_on = fuel_on + at(next_on, self.pos_on[i], i);
+            let next = &self.next[..];
+            let (cur0, cur1) = self.cur.split_at_mut(g);
+            // Every node is independent given J_{k+1}: the chunks give the same numbers
+            // whichever thread computes them, so the result does not depend on the
+            // thread count.
+            if parallel {
+                use rayon::prelude::*;
                 if layers == 1 {
-                    self.cur[i] = c_off.min(c_on);
+                    cur0.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
+                        recursion_chunk(&nodes, &limits, &step, next, c * CHUNK, out, &mut [], g, 1);
+                    });
                 } else {
-                    // Layer 0: the ICE was off, "on" is a start; layer 1: it was running.
-                    let c_start = fuel_start + at(next_on, self.pos_start[i], i);
-                    self.cur[i] = c_off.min(c_start + pen);
-                    self.cur[g + i] = c_off.min(c_on);
+                    cur0.par_chunks_mut(CHUNK).zip(cur1.par_chunks_mut(CHUNK)).enumerate().for_each(
+                        |(c, (out0, out1))| recursion_chunk(&nodes, &limits, &step, next, c * CHUNK, out0, out1, g, 2),
+                    );
+                }
+            } else {
+                for (c, out0) in cur0.chunks_mut(CHUNK).enumerate() {
+                    let start = c * CHUNK;
+                    let out1 = if layers == 2 { &mut cur1[start..start + out0.len()] } else { &mut [][..] };
+                    recursion_chunk(&nodes, &limits, &step, next, start, out0, out1, g, layers);
                 }
             }
             std::mem::swap(&mut self.next, &mut self.cur);
@@ -362,6 +470,7 @@ impl DpSolver {
                 *dst = *src as f32;
             }
         }
+        let pen = options.start_penalty;
         self.solved_penalty = Some(pen);
         Ok(())
     }

@@ -3,6 +3,7 @@
 //! [`plant`]. The FMU `hev_vehicle` wraps [`plant::Plant`].
 
 pub mod components;
+pub mod lag;
 pub mod plant;
 
 pub use plant::{DriverMode, EnergyAudit, Plant, PlantInputs, PlantState};

@@ -53,6 +53,7 @@ use crate::components::gearbox::SummationGear;
 use crate::components::ice::{Ice, IceState};
 use crate::components::longitudinal::RoadLoad;
 use crate::components::tyre::Tyre;
+use crate::lag::Decay;
 use hev_data::VehicleData;
 
 /// What the plant is told each communication step (SPEC §3 inputs).
@@ -215,6 +216,8 @@ pub struct Plant {
     pub clutch_to_wheel: f64,
     pub brake_front_share: f64,
     pub brake_time_constant: f64,
+    /// e^(−h/τ) of the brake lag for the internal step.
+    pub brake_decay: Decay,
     pub auxiliary_power: f64,
     pub pedal_scale: PedalScale,
     pub driver_mode: DriverMode,
@@ -249,9 +252,9 @@ fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> [f64; 3] {
     x
 }
 
-/// First-order lag integrated exactly over `h`.
-fn lag(value: f64, target: f64, tau: f64, h: f64) -> f64 {
-    target + (value - target) * (-h / tau).exp()
+/// First-order lag integrated exactly over `h`, its decay e^(−h/τ) from `decay`.
+fn lag(value: f64, target: f64, decay: &Decay, tau: f64, h: f64) -> f64 {
+    target + (value - target) * decay.over(tau, h)
 }
 
 fn finite_or(x: f64, fallback: f64) -> f64 {
@@ -268,8 +271,9 @@ impl Plant {
         let d = &data.driveline;
         let gear = SummationGear::from_data(d);
         let final_drive = FinalDrive::from_data(d);
-        let em = Emg::from_data(&data.traction_machine);
-        let eg = Emg::from_data(&data.generator_machine);
+        // The actuator lags' decays precomputed for the fixed internal step.
+        let em = Emg::from_data(&data.traction_machine).with_step(h_internal);
+        let eg = Emg::from_data(&data.generator_machine).with_step(h_internal);
         let ice = Ice::from_data(&data.engine, &data.fuel, h_internal);
         let tyre = Tyre::from_data(&data.tyre, &data.vehicle);
         let eg_ratio = d.eg_ratio.value;
@@ -291,9 +295,9 @@ impl Plant {
         Plant {
             axle: AxleLoad::from_data(&data.chassis, &data.vehicle),
             chassis: Chassis::from_data(&data.chassis, &data.vehicle),
-            clutch: Clutch::from_data(d),
+            clutch: Clutch::from_data(d).with_step(h_internal),
             driver: Driver::from_data(&data.driver),
-            battery: Battery::from_data(&data.battery),
+            battery: Battery::from_data(&data.battery).with_step(h_internal),
             road,
             gear,
             final_drive,
@@ -309,6 +313,7 @@ impl Plant {
             clutch_to_wheel,
             brake_front_share: d.brake_front_share.value,
             brake_time_constant: d.brake_time_constant.value,
+            brake_decay: Decay::new(d.brake_time_constant.value, h_internal),
             auxiliary_power: data.vehicle.auxiliary_power.value,
             pedal_scale,
             driver_mode,
@@ -400,7 +405,7 @@ impl Plant {
         let ice = self.ice.step(&mut s.ice, inputs.ice_on, inputs.ice_pedal, s.omega_ice, h);
         self.clutch.step_actuator(&mut s.clutch, inputs.clutch_cmd, h);
         let brake_target = finite_or(inputs.brake_torque_dem, 0.0).max(0.0);
-        s.brake_torque = lag(s.brake_torque, brake_target, self.brake_time_constant, h);
+        s.brake_torque = lag(s.brake_torque, brake_target, &self.brake_decay, self.brake_time_constant, h);
 
         // 2. DC link and battery.
         let p_em = self.em.electrical_power(omega_em, t_em);

@@ -25,6 +25,15 @@ pub struct Curve {
     pub y: Vec<f64>,
 }
 
+/// A point located on a map's axes ([`Map2::locate`]): lower indices and fractions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MapPoint {
+    i: usize,
+    fx: f64,
+    j: usize,
+    fy: f64,
+}
+
 /// A map z(x, y) on a rectangular grid: `z[i][j]` is the value at `x[i]`, `y[j]`.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -147,8 +156,27 @@ impl Map2 {
 
     /// z at (`x`, `y`), bilinear, held at the edges.
     pub fn eval(&self, x: f64, y: f64) -> f64 {
+        self.eval_at(self.locate(x, y))
+    }
+
+    /// The cell of (`x`, `y`) on this map's axes and the fractions within it, for
+    /// [`Self::eval_at`] on every map with the same axes ([`Self::same_axes`]): one search
+    /// for several maps of the same operating point.
+    pub fn locate(&self, x: f64, y: f64) -> MapPoint {
         let (i, fx) = locate(&self.x, x);
         let (j, fy) = locate(&self.y, y);
+        MapPoint { i, fx, j, fy }
+    }
+
+    /// Whether `other` has exactly this map's axes (so a [`MapPoint`] of one is the other's).
+    pub fn same_axes(&self, other: &Map2) -> bool {
+        self.x == other.x && self.y == other.y
+    }
+
+    /// z at a located point: [`Self::eval`] bit for bit when `p` was located on this map's
+    /// axes.
+    pub fn eval_at(&self, p: MapPoint) -> f64 {
+        let MapPoint { i, fx, j, fy } = p;
         let z = |i: usize, j: usize| self.z.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0);
         let (i1, j1) = ((i + 1).min(self.x.len().saturating_sub(1)), (j + 1).min(self.y.len().saturating_sub(1)));
         let low = z(i, j) + fy * (z(i, j1) - z(i, j));
@@ -215,6 +243,13 @@ mod tests {
             assert!((m.eval(x, y) - (x + y)).abs() < 1e-12, "{x} {y}");
         }
         assert_eq!(m.eval(5.0, 5.0), 4.0, "held at the corner");
+        let mut twin = m.clone();
+        twin.z = vec![vec![5.0, 1.5, -2.0], vec![0.25, 3.0, 7.0]];
+        assert!(m.same_axes(&twin));
+        for (x, y) in [(0.5, 0.5), (1.0, 1.5), (-1.0, 0.3), (1.7, 9.0)] {
+            let p = m.locate(x, y);
+            assert_eq!(twin.eval_at(p).to_bits(), twin.eval(x, y).to_bits(), "{x} {y}");
+        }
         assert!(m.check("k", "a", "b", "c", 0.0, 10.0).is_ok());
         let mut bad = m.clone();
         bad.z[1].pop();

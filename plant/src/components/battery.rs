@@ -44,6 +44,8 @@
 //! Maps are held at their edges outside their axes.
 
 use hev_data::tables::Map2;
+
+use crate::lag::Decay;
 use serde::{Deserialize, Serialize};
 
 /// Saturation of the current [A] against absurd inputs (far beyond any BMS limit).
@@ -140,6 +142,10 @@ pub struct Battery {
     r_ohmic: Map2,
     r_charge_transfer: Map2,
     r_diffusion: Map2,
+    /// The four circuit maps share their axes (one search per operating point).
+    shared_axes: bool,
+    /// e^(−h/τ_th) of the thermal model for the internal step.
+    thermal_decay: Decay,
     limits: Limits,
 }
 
@@ -191,6 +197,10 @@ impl Battery {
             r_ohmic: d.r_ohmic.clone(),
             r_charge_transfer: d.r_charge_transfer.clone(),
             r_diffusion: d.r_diffusion.clone(),
+            shared_axes: d.ocv.same_axes(&d.r_ohmic)
+                && d.ocv.same_axes(&d.r_charge_transfer)
+                && d.ocv.same_axes(&d.r_diffusion),
+            thermal_decay: Decay::new(d.heat_capacity.value * d.thermal_resistance.value, f64::NAN),
             limits: Limits {
                 power_charge_max: d.power_charge_max.value,
                 power_discharge_max: d.power_discharge_max.value,
@@ -200,6 +210,12 @@ impl Battery {
                 soc_max: d.soc_max.value,
             },
         }
+    }
+
+    /// The same pack with its thermal decay precomputed for the internal step `h`.
+    pub fn with_step(mut self, h: f64) -> Self {
+        self.thermal_decay = Decay::new(self.thermal_time_constant(), h);
+        self
     }
 
     /// A relaxed state: `soc` (clamped to [0, 1]), no RC voltage, temperature `temp` [degC].
@@ -235,6 +251,16 @@ impl Battery {
     /// Pack circuit parameters at (SOC, ϑ).
     pub fn circuit(&self, soc: f64, temp: f64) -> Circuit {
         let n = self.cells;
+        if self.shared_axes {
+            // One search for the four maps of the same operating point (same numbers).
+            let p = self.ocv.locate(soc, temp);
+            return Circuit {
+                u_oc: n * self.ocv.eval_at(p),
+                r_o: n * self.r_ohmic.eval_at(p),
+                r_rc: n * (self.r_diffusion.eval_at(p) + self.r_charge_transfer.eval_at(p)),
+                c: self.capacitance,
+            };
+        }
         Circuit {
             u_oc: n * self.ocv.eval(soc, temp),
             r_o: n * self.r_ohmic.eval(soc, temp),
@@ -358,7 +384,7 @@ impl Battery {
         // Lumped thermal model, exact for the step's mean heat power.
         let ambient = finite_or(temp_ambient, s.temp);
         let t_ss = ambient + heat / h * self.thermal_resistance;
-        let decay = (-h / self.thermal_time_constant()).exp();
+        let decay = self.thermal_decay.over(self.thermal_time_constant(), h);
         let temp_new = t_ss + (s.temp - t_ss) * decay;
 
         s.soc = soc_new;

@@ -10,6 +10,8 @@
 //! static capacity. Locking keeps z₁, i.e. it conserves angular momentum.
 
 use hev_data::Driveline;
+
+use crate::lag::Decay;
 use serde::{Deserialize, Serialize};
 
 /// Clutch parameters.
@@ -22,6 +24,8 @@ pub struct Clutch {
     pub slip_speed: f64,
     pub force_max: f64,
     pub time_constant: f64,
+    /// e^(−h/τ) of the actuator lag for the internal step.
+    pub decay: Decay,
 }
 
 /// Clutch state: actuator force and whether the plates stick.
@@ -42,7 +46,14 @@ impl Clutch {
             slip_speed: d.clutch_slip_speed.value,
             force_max: d.clutch_force_max.value,
             time_constant: d.clutch_time_constant.value,
+            decay: Decay::new(d.clutch_time_constant.value, f64::NAN),
         }
+    }
+
+    /// The same clutch with its actuator lag's decay precomputed for the internal step `h`.
+    pub fn with_step(mut self, h: f64) -> Self {
+        self.decay = Decay::new(self.time_constant, h);
+        self
     }
 
     /// μ(Δω): μ₀ without slip, falling exponentially to μ_sl with the slip speed (Fig. 3.10b).
@@ -65,7 +76,7 @@ impl Clutch {
     pub fn step_actuator(&self, state: &mut ClutchState, command: f64, h: f64) {
         let command = if command.is_finite() { command.clamp(0.0, 1.0) } else { 0.0 };
         let target = command * self.force_max;
-        let decay = (-h / self.time_constant).exp();
+        let decay = self.decay.over(self.time_constant, h);
         state.force = target + (state.force - target) * decay;
     }
 }

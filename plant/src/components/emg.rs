@@ -23,6 +23,8 @@ use serde::{Deserialize, Serialize};
 
 use hev_data::tables::Map2;
 
+use crate::lag::Decay;
+
 pub use hev_data::machine::SPEED_LIMIT_BAND;
 
 /// Smallest battery voltage used in [`Emg::current`] [V] (no division by zero).
@@ -44,6 +46,8 @@ pub struct Emg {
     inertia: f64,
     time_constant: f64,
     efficiency: Map2,
+    /// e^(−h/τ) of the torque lag for the internal step.
+    decay: Decay,
 }
 
 fn finite_or_zero(x: f64) -> f64 {
@@ -64,7 +68,14 @@ impl Emg {
             inertia: d.rotor_inertia.value,
             time_constant: d.torque_time_constant.value,
             efficiency: d.efficiency.clone(),
+            decay: Decay::new(d.torque_time_constant.value, f64::NAN),
         }
+    }
+
+    /// The same machine with its torque lag's decay precomputed for the internal step `h`.
+    pub fn with_step(mut self, h: f64) -> Self {
+        self.decay = Decay::new(self.time_constant, h);
+        self
     }
 
     /// The state at rest: no torque.
@@ -109,7 +120,8 @@ impl Emg {
         let (lo, hi) = self.torque_limits(omega);
         let demand = finite_or_zero(demand).clamp(lo, hi);
         let t = finite_or_zero(s.torque);
-        let lagged = if h.is_finite() && h > 0.0 { demand + (t - demand) * (-h / self.time_constant).exp() } else { t };
+        let lagged =
+            if h.is_finite() && h > 0.0 { demand + (t - demand) * self.decay.over(self.time_constant, h) } else { t };
         s.torque = lagged.clamp(lo, hi);
         s.torque
     }
