@@ -461,9 +461,11 @@ impl CoSimulation {
             write!(results, ",{name}").map_err(io)?;
         }
         writeln!(results).map_err(io)?;
-        let mut totals = Totals::default();
-        totals.seat_x = WeightedMetrics::new(SEAT_X_WEIGHTING, 1.0 / h).ok();
-        totals.seat_z = WeightedMetrics::new(SEAT_Z_WEIGHTING, 1.0 / h).ok();
+        let mut totals = Totals {
+            seat_x: WeightedMetrics::new(SEAT_X_WEIGHTING, 1.0 / h).ok(),
+            seat_z: WeightedMetrics::new(SEAT_Z_WEIGHTING, 1.0 / h).ok(),
+            ..Totals::default()
+        };
         // The outputs after initialisation: the first step's inputs and the initial probes.
         self.to_hcu.read(&mut self.plant)?;
         self.to_plant.read(&mut self.hcu)?;

@@ -88,7 +88,11 @@ fn user_errors_are_reported_clearly() {
 #[test]
 fn summary_carries_seat_comfort_metrics_from_every_step() {
     let (_, t) = run(Order::Jacobi, 20.0);
-    assert_eq!(t.seat_x.len(), 20_000);
+    // One sample per step went through the filters (1 ms steps: 20 s of signal).
+    let samples = |m: &Option<hev_comfort::WeightedMetrics>| m.as_ref().and_then(|m| m.metrics()).map(|m| m.duration_s);
+    for axis in [&t.seat_x, &t.seat_z] {
+        assert!((samples(axis).unwrap() - 20.0).abs() < 1e-9, "{:?}", samples(axis));
+    }
     let fuel = hevsim::summary::FuelData { battery_energy: 24e6, lower_heating_value: 42.7e6, density: 745.0 };
     let s = hevsim::summary::Summary::new("wltc", 0, "auto", 1e-3, &t, fuel, 1.0);
     let (x, z) = (s.seat_x_wd.unwrap(), s.seat_z_wk.unwrap());

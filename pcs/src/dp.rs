@@ -239,7 +239,8 @@ fn cost_at(row: &[f64], pos: f64, i: usize, phi: f64) -> f64 {
 
 /// One step of the recursion (3.85) for the nodes `start..start + out0.len()`: J_k of
 /// layer 0 (ICE off before) into `out0` and, with two layers, of layer 1 (ICE on before)
-/// into `out1`, from J_{k+1} in `next` (layer-major, `g` nodes per layer).
+/// into `out1`, from J_{k+1} in `next` (layer-major, `g` nodes per layer). `scratch` holds
+/// the grid positions (at least 3 × `out0.len()`, reused across calls).
 #[allow(clippy::too_many_arguments)]
 fn recursion_chunk(
     nodes: &Nodes,
@@ -251,13 +252,14 @@ fn recursion_chunk(
     out1: &mut [f64],
     g: usize,
     layers: usize,
+    scratch: &mut [f64],
 ) {
     let m = out0.len();
-    let mut pos_off = [0.0; CHUNK];
-    let mut pos_on = [0.0; CHUNK];
-    let mut pos_start = [0.0; CHUNK];
-    positions(nodes, lim, s.p_off, s.off_ok, true, start, &mut pos_off[..m]);
-    positions(nodes, lim, s.p_on, s.on_ok, false, start, &mut pos_on[..m]);
+    let (pos_off, rest) = scratch.split_at_mut(m);
+    let (pos_on, rest) = rest.split_at_mut(m);
+    let pos_start = &mut rest[..m];
+    positions(nodes, lim, s.p_off, s.off_ok, true, start, pos_off);
+    positions(nodes, lim, s.p_on, s.on_ok, false, start, pos_on);
     let next_off = &next[0..g];
     let next_on = &next[(layers - 1) * g..layers * g];
     if layers == 1 {
@@ -268,7 +270,7 @@ fn recursion_chunk(
             *o = c_off.min(c_on);
         }
     } else {
-        positions(nodes, lim, s.p_start, s.start_ok, false, start, &mut pos_start[..m]);
+        positions(nodes, lim, s.p_start, s.start_ok, false, start, pos_start);
         for c in 0..m {
             let i = start + c;
             let c_off = cost_at(next_off, pos_off[c], i, s.phi);
@@ -295,6 +297,8 @@ pub struct DpSolver {
     node_u: Vec<f64>,
     node_u2: Vec<f64>,
     node_r: Vec<f64>,
+    /// Grid positions of one chunk of the serial recursion (3 controls).
+    scratch: Vec<f64>,
     /// Start penalty of the last backward recursion [kg] (`None`: not solved yet).
     solved_penalty: Option<f64>,
     /// SOC grid of the last backward recursion: first node and 1 / spacing.
@@ -337,6 +341,7 @@ impl DpSolver {
             node_u: vec![0.0; grid],
             node_u2: vec![0.0; grid],
             node_r: vec![0.0; grid],
+            scratch: vec![0.0; 3 * CHUNK.min(grid)],
             solved_penalty: None,
             x0: 0.0,
             inv_dx: 1.0,
@@ -448,20 +453,24 @@ impl DpSolver {
             // thread count.
             if parallel {
                 use rayon::prelude::*;
+                let scratch = || vec![0.0; 3 * CHUNK];
                 if layers == 1 {
-                    cur0.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
-                        recursion_chunk(&nodes, &limits, &step, next, c * CHUNK, out, &mut [], g, 1);
+                    cur0.par_chunks_mut(CHUNK).enumerate().for_each_init(scratch, |buf, (c, out)| {
+                        recursion_chunk(&nodes, &limits, &step, next, c * CHUNK, out, &mut [], g, 1, buf);
                     });
                 } else {
-                    cur0.par_chunks_mut(CHUNK).zip(cur1.par_chunks_mut(CHUNK)).enumerate().for_each(
-                        |(c, (out0, out1))| recursion_chunk(&nodes, &limits, &step, next, c * CHUNK, out0, out1, g, 2),
+                    cur0.par_chunks_mut(CHUNK).zip(cur1.par_chunks_mut(CHUNK)).enumerate().for_each_init(
+                        scratch,
+                        |buf, (c, (out0, out1))| {
+                            recursion_chunk(&nodes, &limits, &step, next, c * CHUNK, out0, out1, g, 2, buf)
+                        },
                     );
                 }
             } else {
                 for (c, out0) in cur0.chunks_mut(CHUNK).enumerate() {
                     let start = c * CHUNK;
                     let out1 = if layers == 2 { &mut cur1[start..start + out0.len()] } else { &mut [][..] };
-                    recursion_chunk(&nodes, &limits, &step, next, start, out0, out1, g, layers);
+                    recursion_chunk(&nodes, &limits, &step, next, start, out0, out1, g, layers, &mut self.scratch);
                 }
             }
             std::mem::swap(&mut self.next, &mut self.cur);
