@@ -2,6 +2,8 @@
 //! step: every node is computed by the same code from the same J_{k+1}, so the plan is the
 //! same bit for bit whatever the number of threads.
 
+#![allow(clippy::unwrap_used)] // test helpers outside #[test] functions
+
 use hev_cycle::Cycle;
 use hev_data::VehicleData;
 use hev_pcs::{solve, DpOptions, EcvtOptimal, PcsPlan, QuasistaticModel};
