@@ -102,7 +102,14 @@ fn summary_carries_seat_comfort_metrics_from_every_step() {
     assert!(z.a_wT >= 0.0 && z.a_wT < x.a_wT, "pitch-induced z below x on a flat road: {} vs {}", z.a_wT, x.a_wT);
     let sum = s.seat_vector_sum_a_wt.unwrap();
     assert!((sum - (x.a_wT.powi(2) + z.a_wT.powi(2)).sqrt()).abs() < 1e-12);
-    // A 10 ms step is too coarse for the Wk/Wd filters: no metrics rather than wrong ones.
+    // A 10 ms step is too coarse for the Wk/Wd filters: no metrics rather than wrong ones
+    // (the run filters the seat accelerations at its own communication rate).
+    let mut cycle = wltc();
+    let mut c = config(Order::Jacobi);
+    c.step = 1e-2;
+    let mut sim = CoSimulation::new(c, 2.0, cycle.at(0.0)).unwrap();
+    let t = sim.run(&mut cycle, 2.0, &mut Vec::new(), &mut |_| {}).unwrap();
+    assert_eq!(t.steps, 200);
     let coarse = hevsim::summary::Summary::new("wltc", 0, "auto", 1e-2, &t, fuel, 1.0);
-    assert!(coarse.seat_x_wd.is_none());
+    assert!(coarse.seat_x_wd.is_none() && coarse.seat_z_wk.is_none());
 }
