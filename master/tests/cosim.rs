@@ -88,7 +88,11 @@ fn user_errors_are_reported_clearly() {
 #[test]
 fn summary_carries_seat_comfort_metrics_from_every_step() {
     let (_, t) = run(Order::Jacobi, 20.0);
-    assert_eq!(t.seat_x.len(), 20_000);
+    // One sample per step went through the filters (1 ms steps: 20 s of signal).
+    let samples = |m: &Option<hev_comfort::WeightedMetrics>| m.as_ref().and_then(|m| m.metrics()).map(|m| m.duration_s);
+    for axis in [&t.seat_x, &t.seat_z] {
+        assert!((samples(axis).unwrap() - 20.0).abs() < 1e-9, "{:?}", samples(axis));
+    }
     let fuel = hevsim::summary::FuelData { battery_energy: 24e6, lower_heating_value: 42.7e6, density: 745.0 };
     let s = hevsim::summary::Summary::new("wltc", 0, "auto", 1e-3, &t, fuel, 1.0);
     let (x, z) = (s.seat_x_wd.unwrap(), s.seat_z_wk.unwrap());
@@ -98,7 +102,14 @@ fn summary_carries_seat_comfort_metrics_from_every_step() {
     assert!(z.a_wT >= 0.0 && z.a_wT < x.a_wT, "pitch-induced z below x on a flat road: {} vs {}", z.a_wT, x.a_wT);
     let sum = s.seat_vector_sum_a_wt.unwrap();
     assert!((sum - (x.a_wT.powi(2) + z.a_wT.powi(2)).sqrt()).abs() < 1e-12);
-    // A 10 ms step is too coarse for the Wk/Wd filters: no metrics rather than wrong ones.
+    // A 10 ms step is too coarse for the Wk/Wd filters: no metrics rather than wrong ones
+    // (the run filters the seat accelerations at its own communication rate).
+    let mut cycle = wltc();
+    let mut c = config(Order::Jacobi);
+    c.step = 1e-2;
+    let mut sim = CoSimulation::new(c, 2.0, cycle.at(0.0)).unwrap();
+    let t = sim.run(&mut cycle, 2.0, &mut Vec::new(), &mut |_| {}).unwrap();
+    assert_eq!(t.steps, 200);
     let coarse = hevsim::summary::Summary::new("wltc", 0, "auto", 1e-2, &t, fuel, 1.0);
-    assert!(coarse.seat_x_wd.is_none());
+    assert!(coarse.seat_x_wd.is_none() && coarse.seat_z_wk.is_none());
 }

@@ -44,7 +44,17 @@ pub fn summary_fields(summary: &Summary) -> Result<Vec<(String, Value)>, String>
 /// The summary columns: the fields of a summary of a one-second run at 1 ms (every optional
 /// metric present), so that any field `Summary` gains becomes a column.
 pub fn summary_columns() -> Result<Vec<String>, String> {
-    let totals = Totals { duration: 1.0, seat_x: vec![0.0; 1000], seat_z: vec![0.0; 1000], ..Totals::default() };
+    let second = |w| {
+        let mut m = hev_comfort::WeightedMetrics::new(w, 1000.0).ok()?;
+        (0..1000).for_each(|_| m.push(0.0));
+        Some(m)
+    };
+    let totals = Totals {
+        duration: 1.0,
+        seat_x: second(crate::cosim::SEAT_X_WEIGHTING),
+        seat_z: second(crate::cosim::SEAT_Z_WEIGHTING),
+        ..Totals::default()
+    };
     let fuel = FuelData { battery_energy: 1.0, lower_heating_value: 1.0, density: 1.0 };
     let s = Summary::new("", 0, "", 1e-3, &totals, fuel, 0.0);
     Ok(summary_fields(&s)?.into_iter().map(|(k, _)| k).collect())
