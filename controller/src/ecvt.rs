@@ -123,6 +123,27 @@ impl Ecvt {
     /// One step of the series control: ICE at `torque` (a point of the line, or any torque),
     /// EG holding the speed reference that follows `omega_target`.
     pub fn step(&self, st: &mut EcvtState, omega_target: f64, torque: f64, omega: f64, h: f64) -> EcvtCommand {
+        self.step_bounded(st, omega_target, torque, omega, h, false)
+    }
+
+    /// One step of the driveability controller's generator control (thesis §3.3.2, (3.72)):
+    /// the EG acts as a one-sided speed cap — "the EG delivers power only if the actual speed
+    /// is beyond the target" — so it brakes the ICE down to the target but never motors it
+    /// above idle speed (below idle it may motor, so that a running ICE cannot stall); the ICE
+    /// delivers `torque` and runs up to the target by itself.
+    pub fn step_capped(&self, st: &mut EcvtState, omega_target: f64, torque: f64, omega: f64, h: f64) -> EcvtCommand {
+        self.step_bounded(st, omega_target, torque, omega, h, true)
+    }
+
+    fn step_bounded(
+        &self,
+        st: &mut EcvtState,
+        omega_target: f64,
+        torque: f64,
+        omega: f64,
+        h: f64,
+        one_sided: bool,
+    ) -> EcvtCommand {
         let h = finite_or(h, 0.0).max(0.0);
         let omega = finite_or(omega, 0.0);
         let target = finite_or(omega_target, self.engine.speed_idle.value)
@@ -136,9 +157,10 @@ impl Ecvt {
         // Torque at the ICE shaft, then at the EG shaft.
         let shaft = -st.torque_estimate + self.inertia * accel_ref + self.kp * e + self.ki * (st.integral + e * h);
         let limit = self.eg.torque_limit(self.eg_ratio * omega);
+        let upper = if one_sided && omega >= self.engine.speed_idle.value { 0.0 } else { limit };
         let wanted = shaft / self.eg_ratio;
-        let eg_torque = wanted.clamp(-limit, limit);
-        if wanted == eg_torque || (wanted > limit && e < 0.0) || (wanted < -limit && e > 0.0) {
+        let eg_torque = wanted.clamp(-limit, upper);
+        if wanted == eg_torque || (wanted > upper && e < 0.0) || (wanted < -limit && e > 0.0) {
             st.integral += e * h;
         }
         EcvtCommand { ice_pedal, eg_torque }

@@ -180,11 +180,30 @@ pub struct Strategy {
     pub lock_time: f64,
     /// 0: the initial layout (strategy 0); 1: the driveability controller (strategy 1).
     pub layout: u8,
+    /// The initial layout's ICE power rule (`[strategy].initial_layout_rule`).
+    pub initial_rule: InitialRule,
+    /// The free eCVT engine charges up to the charge window less this [W].
+    pub initial_charge_margin: f64,
+    /// Minimum off time of the map's ICE request: initial layout, driveability controller [s].
+    pub min_off_time_initial: f64,
+    pub min_off_time_driveability: f64,
     /// `Some(style)`: the style is fixed (`style_mode` = 1), else the classifier's.
     pub style_fixed: Option<f64>,
     pub classifier: Classifier,
     pub engine_speed: EngineSpeed,
     pub pedal_response: PedalResponse,
+}
+
+/// The initial layout's ICE power rule in series and parallel mode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InitialRule {
+    /// Thesis §4.3 (default): the engine runs free on the eCVT line at the electrical demand
+    /// plus what the battery's charge window takes (less `initial_charge_margin`), not bound
+    /// to the wheel demand; its on/off decision may change every second.
+    FreeEcvt,
+    /// Load following and charge sustaining: the demand plus `charge_gain`·(`soc_target` −
+    /// SOC) within [−`discharge_support_max`, `charge_power_max`] (a stronger reference).
+    LoadFollowing,
 }
 
 /// Electrical power of a machine [W] (> 0 drawn), as the plant computes it (3.20).
@@ -260,10 +279,18 @@ impl Strategy {
     pub fn from_data(data: &VehicleData) -> Self {
         let s = &data.strategy;
         let d = &data.driveline;
+        let initial_rule =
+            if s.initial_layout_rule.value == 1.0 { InitialRule::LoadFollowing } else { InitialRule::FreeEcvt };
+        let min_off_time_initial = match initial_rule {
+            InitialRule::FreeEcvt => s.initial_ice_min_off_time.value,
+            InitialRule::LoadFollowing => s.ice_min_off_time.value,
+        };
+        let mut ice = IceMachine::from_data(data);
+        ice.min_off_time = min_off_time_initial;
         Strategy {
             map: PedalMap::from_data(data),
             braking: Braking::from_data(data),
-            ice: IceMachine::from_data(data),
+            ice,
             limits: BatteryLimits::from_data(data),
             ecvt: Ecvt::from_data(data),
             em: data.traction_machine.clone(),
@@ -287,6 +314,10 @@ impl Strategy {
             lock_slip: s.clutch_lock_slip.value,
             lock_time: s.clutch_lock_time.value,
             layout: 0,
+            initial_rule,
+            initial_charge_margin: s.initial_charge_margin.value,
+            min_off_time_initial,
+            min_off_time_driveability: s.ice_min_off_time.value,
             style_fixed: None,
             classifier: Classifier::from_data(data),
             engine_speed: EngineSpeed::from_data(data),
@@ -297,7 +328,35 @@ impl Strategy {
     /// The same strategy with the driveability controller (strategy 1 of SPEC §5) on or off.
     pub fn with_driveability(mut self, on: bool) -> Self {
         self.layout = u8::from(on);
+        self.ice.min_off_time = if on { self.min_off_time_driveability } else { self.min_off_time_initial };
         self
+    }
+
+    /// The same strategy with the charge-sustaining SOC target `soc_target` (the
+    /// load-following rule and strategy 1; at `pcs_soc_final` it is the charge-depleting /
+    /// charge-sustaining reference of docs/pcs.md). Non-finite values leave it unchanged.
+    pub fn with_soc_target(mut self, soc_target: f64) -> Self {
+        if soc_target.is_finite() {
+            self.soc_target = soc_target.clamp(0.0, 1.0);
+        }
+        self
+    }
+
+    /// Charging power the ICE adds to the electrical demand in series and parallel mode [W]
+    /// (< 0: the battery supports): the free eCVT engine of the initial layout charges up to
+    /// the battery's charge window `window_charge` (< 0) less `initial_charge_margin` (none
+    /// while braking or standing); the load-following rule and strategies 1/2 sustain the
+    /// SOC ([`Self::charge_power`]).
+    pub fn charge_request(&self, soc: f64, window_charge: f64, driving: bool) -> f64 {
+        if self.layout == 0 && self.initial_rule == InitialRule::FreeEcvt {
+            if driving {
+                (-window_charge - self.initial_charge_margin).max(0.0)
+            } else {
+                0.0
+            }
+        } else {
+            self.charge_power(soc).min(if soc >= self.soc_max { 0.0 } else { f64::INFINITY })
+        }
     }
 
     /// The same strategy with the style fixed to `style` (`style_mode` = 1), or from the
@@ -431,9 +490,8 @@ impl Strategy {
 
         // ICE power demand (series): EM + auxiliaries + charging, filtered, with floors.
         let p_em_drive = if braking || standstill { 0.0 } else { p_em_request.max(0.0) };
-        let p_el_demand = p_em_drive
-            + self.auxiliary_power
-            + self.charge_power(soc).min(if soc >= self.soc_max { 0.0 } else { f64::INFINITY });
+        let p_charge_request = self.charge_request(soc, window.charge, !braking && !standstill);
+        let p_el_demand = p_em_drive + self.auxiliary_power + p_charge_request;
         // EG efficiency at the operating point of that power on the eCVT line (two
         // fixed-point passes from the electrical power; the map is flat near its optimum).
         // Only needed while the ICE runs (otherwise the filter is reset below).
@@ -484,7 +542,7 @@ impl Strategy {
                         // Parallel: the ICE drives the wheels with the demand (+ charging).
                         let w = w_ice.max(1.0);
                         let p_wheel = em_request * w_em;
-                        let p_charge = self.charge_power(soc).max(0.0);
+                        let p_charge = p_charge_request.max(0.0);
                         let t = ((p_wheel + p_charge) / w).clamp(0.0, self.ecvt.engine.full_load_torque(w_ice));
                         // Strategy 1: the ICE torque stays on the eCVT line at the clutch speed
                         // (thesis §3.3.2), the EM generates the surplus into the battery as far
@@ -513,11 +571,14 @@ impl Strategy {
                         out.p_ice_dem = t * w_clutch;
                     }
                     ClutchPhase::Open if driveability && !full_load => {
-                        // Strategy 1: engine speed from f(v, style), ICE torque on the eCVT
-                        // line at that speed (the battery buffers the difference to the
-                        // demand); less only when the battery's charge limit or braking /
-                        // standstill ask for it, more only when its discharge limit needs it;
-                        // the EG holds the speed.
+                        // Strategy 1 (thesis §3.3.2): ICE torque from the eCVT line for the
+                        // requested power, engine speed capped at f(v, style) by the EG, which
+                        // only brakes (one-sided, (3.72)): below the line's speed for that
+                        // power the ICE delivers less than requested, the battery the rest.
+                        // Strategy 2 (the PCS's plan, §3.4.4): the line's torque at f(v, style).
+                        // Less only when the battery's charge limit or braking / standstill
+                        // ask for it (then the EG holds the speed both ways), more only when
+                        // its discharge limit needs it.
                         let e = &self.ecvt.engine;
                         let w_target =
                             self.engine_speed.target(v, style).clamp(e.speed_idle.value, e.speed_max.value).max(1.0);
@@ -528,18 +589,37 @@ impl Strategy {
                         // the EG, held at the battery's charge limit, cannot brake the shaft
                         // down itself.
                         let overspeed = self.ecvt.kp * (w_ice - w_target).max(0.0);
-                        let t = (if idle_down { p_ice / w_target } else { t_line })
+                        let t_request = if idle_down {
+                            p_ice / w_target
+                        } else if plan.is_some() {
+                            t_line
+                        } else {
+                            self.ecvt.target(p_ice).1
+                        };
+                        let t = t_request
                             .min(p_ceiling / w_target.max(w_ice) - overspeed)
                             .max(p_floor / w_target)
                             .clamp(0.0, e.full_load_torque(w_target));
-                        let c = self.ecvt.step(&mut st.ecvt, w_target, t, w_ice, h);
+                        let c = if idle_down || plan.is_some() {
+                            self.ecvt.step(&mut st.ecvt, w_target, t, w_ice, h)
+                        } else {
+                            self.ecvt.step_capped(&mut st.ecvt, w_target, t, w_ice, h)
+                        };
                         out.ice_pedal = c.ice_pedal;
                         out.eg_torque_dem = c.eg_torque;
                         out.w_ice_target = w_target;
                         out.p_ice_dem = t * w_target;
                     }
                     ClutchPhase::Open => {
-                        let (w_target, t) = self.ecvt.target(p_ice);
+                        // Strategy 0: the eCVT line's point for the demanded power. As in
+                        // strategy 1, the charge ceiling holds at the actual speed too and
+                        // above the target the ICE gives way by the speed controller's
+                        // proportional torque: when the battery window holds the EG back it
+                        // cannot brake the shaft down itself (else the ICE would stay at the
+                        // speed limiter with a light load).
+                        let (w_target, t_line) = self.ecvt.target(p_ice);
+                        let overspeed = self.ecvt.kp * (w_ice - w_target).max(0.0);
+                        let t = t_line.min(p_ceiling / w_target.max(w_ice).max(1.0) - overspeed).max(0.0);
                         let c = self.ecvt.step(&mut st.ecvt, w_target, t, w_ice, h);
                         out.ice_pedal = c.ice_pedal;
                         out.eg_torque_dem = c.eg_torque;
@@ -669,6 +749,45 @@ mod tests {
                         }
                     }
                 }
+            }
+        }
+    }
+
+    /// The accelerator pedal at which TC1's power clause (3.64) fires at speed `v` (EM
+    /// electrical power of p·T_EM,max = P_dchg − 30 kW; > 1 when even full pedal does not).
+    fn tc1_pedal(s: &Strategy, v: f64) -> f64 {
+        let w_em = v / 0.317 * 8.379;
+        let p_start = s.ice.limits.p_dchg - crate::ccu::TC1_POWER_MARGIN;
+        let p_el = |p: f64| electrical_power(&s.em, w_em, s.map.em_torque_demand(p, w_em));
+        if p_el(1.0) <= p_start {
+            return 2.0;
+        }
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..50 {
+            let mid = 0.5 * (lo + hi);
+            if p_el(mid) > p_start {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        hi
+    }
+
+    /// Issue #12 / thesis §4.2 (50 % load: eco starts the ICE where TC1 does): at pedals up
+    /// to 0.5 the high-SOC map's rising border never asks for series before TC1 would.
+    #[test]
+    fn high_soc_map_starts_no_earlier_than_tc1_up_to_half_pedal() {
+        let s = strategy();
+        for i in 0..=450 {
+            let v = 0.1 * i as f64;
+            let p_tc1 = tc1_pedal(&s, v);
+            let border = s.map.series_borders(v, false).0;
+            if std::env::var("PRINT_TC1").is_ok() && i % 25 == 0 {
+                println!("v {v:.1}: TC1 pedal {p_tc1:.4}, border {border:.4}");
+            }
+            if std::env::var("PRINT_TC1").is_err() {
+                assert!(border >= p_tc1.min(0.5), "{v} m/s: border {border} below TC1's pedal {p_tc1}");
             }
         }
     }

@@ -361,3 +361,44 @@ fn manoeuvres_full_load_identical_ice_start_and_pedal_kick_per_style() {
     // Measured 43.5 vs 29.9 kW (1.45x); at least 1.3x.
     assert!(sporty.3 .2 > 1.3 * s0.3 .2, "{} vs {}", sporty.3 .2, s0.3 .2);
 }
+
+/// The survey behind the thesis-fidelity table of docs/driveability.md (issue #12): every
+/// layout on the public cycles, 2 × WLTC and an unseen composite trip (UDDS + HWFET + US06),
+/// from SOC 0.9. Ignored (≈ 2 min); `cargo test --release -p hev_controller --test
+/// driveability survey -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn survey_at_soc_0_9() {
+    let wltc = cycle("wltc_3b.csv");
+    let (udds, hwfet, us06) = (cycle("udds.csv"), cycle("hwfet.csv"), cycle("us06.csv"));
+    let cycles = vec![
+        ("WLTC", wltc.clone()),
+        ("UDDS", udds.clone()),
+        ("HWFET", hwfet.clone()),
+        ("US06", us06.clone()),
+        ("NEDC", cycle("nedc.csv")),
+        ("2xWLTC", Cycle::concatenate(&[&wltc, &wltc]).unwrap()),
+        ("UDDS+HWFET+US06", Cycle::concatenate(&[&udds, &hwfet, &us06]).unwrap()),
+    ];
+    let only = std::env::var("CYCLES").unwrap_or_default();
+    let layouts = [("initial", Layout::Initial), ("eco", Layout::Fixed(0.0)), ("normal", Layout::Fixed(0.5))];
+    let jobs: Vec<(String, Cycle, Layout)> = cycles
+        .iter()
+        .filter(|(n, _)| only.is_empty() || only.split(',').any(|o| o == *n))
+        .flat_map(|(n, c)| layouts.iter().map(move |(ln, l)| (format!("{n} {ln}"), c.clone(), *l)))
+        .collect();
+    let runs: Vec<Run> = std::thread::scope(|s| {
+        let hs: Vec<_> = jobs
+            .iter()
+            .map(|(name, c, l)| {
+                s.spawn(move || {
+                    let mut r = simulate(c, *l, 0.9);
+                    r.name = name.clone();
+                    r
+                })
+            })
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    print(&runs);
+}

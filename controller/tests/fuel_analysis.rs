@@ -129,11 +129,14 @@ fn simulate(name: &str, c: &Cycle, strategy: &Strategy, soc0: f64) -> Audit {
 #[ignore]
 fn where_the_fuel_goes_on_wltc_and_udds() {
     let data = VehicleData::default_data().unwrap();
-    let (wltc, udds) = (cycle("wltc_3b.csv"), cycle("udds.csv"));
+    let names = std::env::var("CYCLES").unwrap_or("wltc_3b,udds".into());
+    let cycles: Vec<(String, Cycle)> =
+        names.split(',').map(|n| (n.to_uppercase(), cycle(&format!("{n}.csv")))).collect();
     let soc0: f64 = std::env::var("SOC0").map_or(0.6, |x| x.parse().unwrap());
     println!("SOC_0 = {soc0}");
-    let jobs: Vec<(String, &Cycle, Strategy)> = [("WLTC", &wltc), ("UDDS", &udds)]
-        .into_iter()
+    let jobs: Vec<(String, &Cycle, Strategy)> = cycles
+        .iter()
+        .map(|(n, c)| (n.as_str(), c))
         .flat_map(|(cn, c)| layouts(&data).into_iter().map(move |(ln, s)| (format!("{cn} {ln}"), c, s)))
         .collect();
     let runs: Vec<Audit> = std::thread::scope(|sc| {
@@ -266,5 +269,46 @@ fn load_80_acceleration() {
         println!("80 %: {n:7} start {:?} P_EM max {:.1} kW, EM max {:.0} rpm, v end {:.2}", st, p / 1e3, w, v);
         let a: Vec<String> = acc.iter().step_by(5).map(|a| format!("{a:.2}")).collect();
         println!("   a every 0.5 s: {}", a.join(" "));
+    }
+}
+
+/// A 1 s trace of one run (`CYCLE`, `LAYOUT` = s0/eco/normal/sporty, `SOC0`) for diagnosis.
+#[test]
+#[ignore]
+fn trace() {
+    let data = VehicleData::default_data().unwrap();
+    let c = cycle(&format!("{}.csv", std::env::var("CYCLE").unwrap_or("us06".into())));
+    let want = std::env::var("LAYOUT").unwrap_or("s0".into());
+    let (_, strategy) = layouts(&data).into_iter().find(|(n, _)| *n == want).unwrap();
+    let soc0: f64 = std::env::var("SOC0").map_or(0.9, |x| x.parse().unwrap());
+    let plant = Plant::from_data(&data, DriverMode::FollowCycle, 1e-3, 25.0);
+    let v0 = c.sample(0.0).speed;
+    let mut ps = plant.initial_state(soc0, v0, v0);
+    let mut hs = strategy.initial_state(soc0);
+    let mut out = Outputs::default();
+    for k in 0..(c.duration() / H).round() as usize {
+        let t = k as f64 * H;
+        let s = c.sample(t);
+        let hin = controller_inputs(&plant, &ps, s.speed_limit);
+        let pin = plant_inputs(&out, s.speed, s.grade);
+        plant.communication_step(&mut ps, &pin, H);
+        out = strategy.step(&mut hs, &hin, H);
+        if k % 1000 == 0 && ps.last.fuel_rate > 0.0 {
+            println!(
+                "t {t:.0} v {:.1} soc {:.3} st {:?} mode {:?} p_dem {:.1} kW w {:.0} tgt {:.0} rpm T_ice {:.0} T_eg {:.0} p_bat {:.1} win {:.1} fuel {:.2} g/s",
+                ps.v,
+                ps.battery.soc,
+                out.ice_state,
+                out.mode,
+                out.p_ice_dem / 1e3,
+                ps.omega_ice / RPM,
+                out.w_ice_target / RPM,
+                ps.last.t_ice,
+                out.eg_torque_dem,
+                ps.last.p_bat / 1e3,
+                out.window.charge / 1e3,
+                ps.last.fuel_rate * 1e3
+            );
+        }
     }
 }

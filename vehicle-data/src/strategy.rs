@@ -111,6 +111,33 @@ pub struct Strategy {
     pub clutch_lock_slip: Quantity,
     /// Time the slip must stay below clutch_lock_slip to count as locked [s].
     pub clutch_lock_time: Quantity,
+    /// Rule of the initial layout (strategy 0): 0 = the thesis's free eCVT engine (§4.3: the
+    /// ICE power request is not bound to the wheel demand, it charges up to the battery's
+    /// charge window); 1 = the load-following, charge-sustaining rule (demand plus
+    /// `charge_gain`·(`soc_target` − SOC)), a stronger reference [1].
+    #[serde(default = "default_initial_layout_rule")]
+    pub initial_layout_rule: Quantity,
+    /// The free eCVT engine charges up to the battery's charge window less this [W].
+    #[serde(default = "default_initial_charge_margin")]
+    pub initial_charge_margin: Quantity,
+    /// Minimum off time of the mode map's ICE request in the initial layout [s].
+    #[serde(default = "default_initial_ice_min_off_time")]
+    pub initial_ice_min_off_time: Quantity,
+}
+
+// Defaults for data files written before issue #12 (the values of data/hev_default.toml).
+fn default_initial_layout_rule() -> Quantity {
+    Quantity { value: 0.0, unit: "1".into(), source: "default: thesis §4.3 free eCVT engine".into() }
+}
+fn default_initial_charge_margin() -> Quantity {
+    Quantity { value: 10000.0, unit: "W".into(), source: "default: 5 kW of TC6's band (3.69) + 5 kW".into() }
+}
+fn default_initial_ice_min_off_time() -> Quantity {
+    Quantity {
+        value: 1.0,
+        unit: "s".into(),
+        source: "default: thesis §4.3, the ICE state may change every second".into(),
+    }
 }
 
 impl Strategy {
@@ -197,6 +224,16 @@ impl Strategy {
         self.clutch_sync_tolerance.check(&k("clutch_sync_tolerance"), "rad/s", 0.0, 100.0)?;
         self.clutch_lock_slip.check(&k("clutch_lock_slip"), "rad/s", 0.0, 10.0)?;
         self.clutch_lock_time.check(&k("clutch_lock_time"), "s", 0.0, 5.0)?;
+        self.initial_layout_rule.check(&k("initial_layout_rule"), "1", 0.0, 1.0)?;
+        if self.initial_layout_rule.value.fract() != 0.0 {
+            return Err(DataError(format!(
+                "{}: {} is not 0 (free eCVT engine) or 1 (load following)",
+                k("initial_layout_rule"),
+                self.initial_layout_rule.value
+            )));
+        }
+        self.initial_charge_margin.check(&k("initial_charge_margin"), "W", 0.0, 200e3)?;
+        self.initial_ice_min_off_time.check(&k("initial_ice_min_off_time"), "s", 0.0, 60.0)?;
         let order = |lo: &Quantity, lo_name: &str, hi: &Quantity, hi_name: &str| {
             if lo.value > hi.value {
                 Err(DataError(format!(
