@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="hev_hcu" guid="{8a41315e-62d2-08db-8576-43760887ba2e}" description="HEV hybrid control unit: operating strategy, driveability controller, predictive charging strategy (thesis §3.2-3.4)" author="hev-fmu developers" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi_shell 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="hev_hcu" guid="{5c1b6de6-5c5b-1336-cc01-4d6982d420d5}" description="HEV hybrid control unit: operating strategy, driveability controller, predictive charging strategy (thesis §3.2-3.4)" author="hev-fmu developers" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi_shell 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="hev_hcu" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -154,6 +154,9 @@
     </ScalarVariable>
     <ScalarVariable name="ice_starts" valueReference="37" description="ICE starts (transitions into the start routine) so far" causality="output" variability="discrete" initial="calculated">
       <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="soc_target" valueReference="38" description="Charge-sustaining SOC target of strategy 1 (and of the load-following initial layout); 0 = the data file&apos;s [strategy].soc_target; at pcs_soc_final it is the charge-depleting / charge-sustaining reference of the PCS (docs/pcs.md)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="1.0" start="0.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -3,7 +3,7 @@
 //!
 //! Adaptation: the accelerator pedal p becomes min(1, g(ω_EM, style)·p) with
 //! g = 1 + style·(g_sporty(ω_EM) − 1): 1 for eco, `[driveability].pedal_gain_sporty` for sporty
-//! (1.2 below the EM corner speed, rising to 1.5 above it), in between linearly. Full load
+//! (1.5, the upper end of the thesis's 1.2-1.5: issue #12), in between linearly. Full load
 //! (p = 1) stays full load for every style.
 //!
 //! Feed-forward: the EM torque request is limited in advance so that the battery power and
@@ -114,12 +114,13 @@ mod tests {
                 assert!(p.adapt(0.4, w, s) >= 0.4);
             }
         }
-        // Sporty: 1.2 below the corner speed, 1.5 above, the rise at the corner.
-        assert!((p.gain(0.5 * corner, 1.0) - 1.2).abs() < 1e-12);
-        assert!((p.gain(corner, 1.0) - 1.2).abs() < 1e-3);
-        assert!((p.gain(4600.0 * RPM, 1.0) - 1.5).abs() < 1e-12);
-        assert!((p.gain(0.5 * corner, 0.5) - 1.1).abs() < 1e-12);
-        assert!((p.adapt(0.3, 0.5 * corner, 1.0) - 0.36).abs() < 1e-12);
+        // Sporty: 1.5 at every EM speed (the upper end of the thesis's 1.2-1.5), normal 1.25.
+        for w in [0.5 * corner, corner, 4600.0 * RPM] {
+            assert!((p.gain(w, 1.0) - 1.5).abs() < 1e-12);
+            assert!((p.gain(w, 0.5) - 1.25).abs() < 1e-12);
+        }
+        assert!((p.adapt(0.3, 0.5 * corner, 1.0) - 0.45).abs() < 1e-12);
+        assert_eq!(p.adapt(0.7, 0.5 * corner, 1.0), 1.0, "saturates at full EM torque");
         assert_eq!(p.adapt(0.9, 1000.0, 1.0), 1.0);
         assert!(p.adapt(f64::NAN, f64::NAN, f64::NAN).is_finite());
     }

@@ -187,6 +187,8 @@ pub struct Strategy {
     /// Minimum off time of the map's ICE request: initial layout, driveability controller [s].
     pub min_off_time_initial: f64,
     pub min_off_time_driveability: f64,
+    /// `initial_ice_min_off_time` (the free eCVT engine's) [s].
+    pub min_off_time_free: f64,
     /// `Some(style)`: the style is fixed (`style_mode` = 1), else the classifier's.
     pub style_fixed: Option<f64>,
     pub classifier: Classifier,
@@ -318,6 +320,7 @@ impl Strategy {
             initial_charge_margin: s.initial_charge_margin.value,
             min_off_time_initial,
             min_off_time_driveability: s.ice_min_off_time.value,
+            min_off_time_free: s.initial_ice_min_off_time.value,
             style_fixed: None,
             classifier: Classifier::from_data(data),
             engine_speed: EngineSpeed::from_data(data),
@@ -330,6 +333,17 @@ impl Strategy {
         self.layout = u8::from(on);
         self.ice.min_off_time = if on { self.min_off_time_driveability } else { self.min_off_time_initial };
         self
+    }
+
+    /// The same strategy with the initial layout's ICE power rule `rule`.
+    pub fn with_initial_rule(mut self, rule: InitialRule) -> Self {
+        self.initial_rule = rule;
+        self.min_off_time_initial = match rule {
+            InitialRule::FreeEcvt => self.min_off_time_free,
+            InitialRule::LoadFollowing => self.min_off_time_driveability,
+        };
+        let on = self.layout == 1;
+        self.with_driveability(on)
     }
 
     /// The same strategy with the charge-sustaining SOC target `soc_target` (the
@@ -879,11 +893,19 @@ mod tests {
             assert_eq!((st.clutch, o.clutch_cmd, o.ice_state), (ClutchPhase::Locked, 1.0, IceState::On));
             (o, input)
         };
-        let s0 = strategy();
+        let s0 = strategy().with_initial_rule(InitialRule::LoadFollowing);
         let s1 = strategy().with_driveability(true).with_style(Some(0.5));
-        // Strategy 0: the wheel demand (no charging term above the SOC target).
+        // Strategy 0, load following: the wheel demand (no charging term above the SOC target).
         let (o, input) = locked(&s0, 0.6);
         assert!((o.p_ice_dem - o.em_torque_request * input.w_em).abs() < 1e-6, "{}", o.p_ice_dem);
+        // Strategy 0, free eCVT engine (default): the demand plus the charge window less the
+        // margin, within the full load.
+        let free = strategy();
+        let (of, input) = locked(&free, 0.6);
+        let wanted = of.em_torque_request * input.w_em - of.window.charge - free.initial_charge_margin;
+        let full = free.ecvt.engine.full_load_torque(input.w_ice) * input.w_ice;
+        assert!((of.p_ice_dem - wanted.min(full)).abs() < 1e-6, "{} {wanted} {full}", of.p_ice_dem);
+        assert!(of.p_ice_dem > o.p_ice_dem + 20e3);
         // Strategy 1: the line's torque at the clutch speed (~30 kW at 2700 rpm), above the
         // 15 kW demand; the surplus fits the 49 kW the battery takes.
         let (o1, input) = locked(&s1, 0.6);

@@ -173,6 +173,9 @@ impl Model for Hcu {
             None
         };
         let mut controller = Strategy::from_data(&data).with_driveability(strategy >= 1).with_style(style_fixed);
+        if values[SOC_TARGET] > 0.0 {
+            controller = controller.with_soc_target(values[SOC_TARGET]);
+        }
         if pcs.is_some() {
             // The schedule plans the SOC down to SOC_min itself (and its policy switches the
             // ICE on before the window is left), so the CCU's low-SOC guard moves down to

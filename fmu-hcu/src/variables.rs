@@ -58,6 +58,11 @@ pub const VARIABLES: &[Variable] = &[
     Variable::real("p_bat_max", Output, "Battery discharge power the strategy keeps to (Table 3.1 with margin and SOC taper)").unit("W"),
     Variable::real("p_bat_min", Output, "Battery charge power the strategy keeps to (negative; Table 3.1 with margin and SOC taper)").unit("W"),
     Variable::integer("ice_starts", Output, "ICE starts (transitions into the start routine) so far"),
+    // --- parameter of issue #12 (appended: the value references above stay) --------------
+    Variable::real("soc_target", Parameter, "Charge-sustaining SOC target of strategy 1 (and of the load-following initial layout); 0 = the data file's [strategy].soc_target; at pcs_soc_final it is the charge-depleting / charge-sustaining reference of the PCS (docs/pcs.md)")
+        .start(0.0)
+        .unit("1")
+        .range(0.0, 1.0),
 ];
 
 pub const PARAM_FILE: StringVar = string_var(VARIABLES, "param_file");
@@ -97,3 +102,4 @@ pub const P_BAT_MIN: RealVar = real_var(VARIABLES, "p_bat_min");
 pub const PCS_ICE_ON: BooleanVar = boolean_var(VARIABLES, "pcs_ice_on");
 pub const PCS_SOC_PLAN: RealVar = real_var(VARIABLES, "pcs_soc_plan");
 pub const ICE_STARTS: IntegerVar = integer_var(VARIABLES, "ice_starts");
+pub const SOC_TARGET: RealVar = real_var(VARIABLES, "soc_target");

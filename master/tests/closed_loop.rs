@@ -132,33 +132,91 @@ fn corrected(cycle: &str, t: &Totals) -> f64 {
     hevsim::summary::Summary::new(cycle, 0, "", 1e-3, t, fuel, 0.0).fuel_l_per_100km_soc_corrected
 }
 
+/// One run of `cycle` (any `hev_cycle::Cycle`, e.g. a concatenation) with `extra` settings.
+fn run_cycle(cycle: &hev_cycle::Cycle, soc_init: f64, extra: &[Setting]) -> Totals {
+    let fmu = root().join("target").join("fmu");
+    assert!(fmu.join("hev_vehicle.fmu").is_file(), "run scripts/build-fmus first");
+    let settings = vec![Setting { name: "soc_init".into(), value: soc_init.to_string() }]
+        .into_iter()
+        .chain(extra.iter().cloned())
+        .collect();
+    let config = Config { output_interval: 10.0, ..Config::new(&fmu, settings) };
+    let mut stimulus = CycleStimulus::new(cycle.clone());
+    let stop = stimulus.duration();
+    let mut sim = CoSimulation::new(config, stop, stimulus.at(0.0)).unwrap();
+    sim.run(&mut stimulus, stop, &mut Vec::new(), &mut |_| {}).unwrap()
+}
+
+/// Fuel [l/100 km] without the SOC correction.
+fn uncorrected(t: &Totals) -> f64 {
+    let data = hev_data::VehicleData::default_data().unwrap();
+    t.fuel_mass / data.fuel.density.value * 1000.0 / (t.distance / 1000.0) * 100.0
+}
+
+fn style(s: &str) -> Vec<Setting> {
+    vec![
+        Setting { name: "hcu.strategy".into(), value: "1".into() },
+        Setting { name: "hcu.style_mode".into(), value: "1".into() },
+        Setting { name: "hcu.style_fixed".into(), value: s.into() },
+    ]
+}
+
 #[test]
-fn strategy_1_fuel_order_through_the_fmus() {
-    // Issue #6: SOC-corrected fuel eco < normal < initial layout on WLTC and UDDS (thesis
-    // §4.3's order), here through the FMUs from SOC 0.6 as the Rust bench
-    // (controller/tests/driveability.rs; measured there WLTC 4.54 < 4.57 < 4.70, UDDS
-    // 3.80 < 3.82 < 3.88 l/100 km). The FMU runs the same code, so the same strict order;
-    // normal at least 1 % below the initial layout.
-    let style = |s: &str| {
-        vec![
-            Setting { name: "hcu.strategy".into(), value: "1".into() },
-            Setting { name: "hcu.style_mode".into(), value: "1".into() },
-            Setting { name: "hcu.style_fixed".into(), value: s.into() },
-        ]
-    };
-    for cycle in ["wltc_3b", "udds"] {
-        let runs: Vec<(&str, Totals)> = std::thread::scope(|sc| {
-            let hs: Vec<_> = [("initial", vec![]), ("eco", style("0")), ("normal", style("0.5"))]
+fn thesis_fuel_relations_through_the_fmus_from_soc_0_9() {
+    // Issue #12 / thesis §4.3 (SOC_0 = 0.9, fixed styles): the initial layout (free eCVT
+    // engine charging up to the battery's window) against the driveability controller eco
+    // and normal (ICE torque from the eCVT line for the requested power, speed capped at
+    // f(v, style)), on the five public cycles, 2 x WLTC and an unseen composite trip
+    // (UDDS + HWFET + US06: urban, road, motorway). Measured values in docs/driveability.md.
+    let load = |n: &str| hev_cycle::Cycle::from_csv_file(root().join("cycles").join(format!("{n}.csv"))).unwrap();
+    let wltc = load("wltc_3b");
+    let (udds, hwfet, us06) = (load("udds"), load("hwfet"), load("us06"));
+    let cycles = vec![
+        ("wltc_3b", wltc.clone()),
+        ("udds", udds.clone()),
+        ("hwfet", hwfet.clone()),
+        ("us06", us06.clone()),
+        ("nedc", load("nedc")),
+        ("2 x wltc_3b", hev_cycle::Cycle::concatenate(&[&wltc, &wltc]).unwrap()),
+        ("udds+hwfet+us06", hev_cycle::Cycle::concatenate(&[&udds, &hwfet, &us06]).unwrap()),
+    ];
+    let initial = vec![Setting { name: "hcu.strategy".into(), value: "0".into() }];
+    for (name, c) in &cycles {
+        let runs: Vec<Totals> = std::thread::scope(|sc| {
+            let hs: Vec<_> = [initial.clone(), style("0"), style("0.5")]
                 .into_iter()
-                .map(|(n, extra)| sc.spawn(move || (n, run_with(cycle, 0.6, &extra))))
+                .map(|extra| sc.spawn(move || run_cycle(c, 0.9, &extra)))
                 .collect();
             hs.into_iter().map(|h| h.join().unwrap()).collect()
         });
-        let f: Vec<f64> = runs.iter().map(|(_, t)| corrected(cycle, t)).collect();
-        for (n, t) in &runs {
-            check(cycle, t);
-            println!("{cycle} {n}: SOC-corrected {:.3} l/100 km", corrected(cycle, t));
+        let f: Vec<f64> = runs.iter().map(|t| corrected(name, t)).collect();
+        let u: Vec<f64> = runs.iter().map(uncorrected).collect();
+        for (n, t) in ["initial", "eco", "normal"].iter().zip(&runs) {
+            check(name, t);
+            println!(
+                "{name} {n}: {:.3} l/100 km, SOC-corrected {:.3}, SOC 0.9 -> {:.3}, ICE starts {}, on {:.0} s",
+                uncorrected(t),
+                corrected(name, t),
+                t.soc_final,
+                t.ice_starts,
+                t.ice_on_time
+            );
         }
-        assert!(f[1] < f[2] && f[2] < 0.99 * f[0], "{cycle}: eco {} normal {} initial {}", f[1], f[2], f[0]);
+        if runs.iter().all(|t| t.fuel_mass == 0.0) {
+            // UDDS from SOC 0.9: all three drive it electrically (the high-SOC map starts the
+            // ICE by TC1 only, which UDDS never reaches), so they are identical.
+            assert!((f[0] - f[1]).abs() < 0.01 * f[0] && (f[0] - f[2]).abs() < 0.01 * f[0], "{name}: {f:?}");
+            continue;
+        }
+        assert!(f[1] < f[2] && f[2] < f[0], "{name}: eco {} normal {} initial {}", f[1], f[2], f[0]);
+        assert!(u[1] < u[2] && u[2] < u[0], "{name} uncorrected: {u:?}");
+        if name.contains("wltc") {
+            assert!(f[1] < 0.95 * f[0], "{name}: eco {} not 5 % below the initial layout {}", f[1], f[0]);
+        }
+        if name.starts_with("2 x") {
+            assert!(u[1] < 0.85 * u[0], "{name}: eco {} not 15 % below the initial layout {} uncorrected", u[1], u[0]);
+            assert!(runs[1].soc_final < 0.75 && runs[2].soc_final < 0.75, "{name}: styles end above 0.75");
+            assert!(runs[0].soc_final > runs[1].soc_final + 0.1, "{name}: the initial layout ends higher");
+        }
     }
 }

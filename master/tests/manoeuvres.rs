@@ -107,7 +107,7 @@ fn pedal_kick_eco_keeps_the_ice_off_sporty_starts_it_with_more_em_power() {
             start.map_or("none".to_string(), |(t, v)| format!("at {t:.2} s, {v:.2} m/s")),
             p / 1e3
         );
-        rows.push((name, start, p));
+        rows.push((name, start, p, w_max));
     }
     let (initial, eco, normal, sporty) = (&rows[0], &rows[1], &rows[2], &rows[3]);
     assert!(eco.1.is_none(), "eco keeps the ICE off: {:?}", eco.1);
@@ -115,10 +115,13 @@ fn pedal_kick_eco_keeps_the_ice_off_sporty_starts_it_with_more_em_power() {
     for r in [normal, sporty] {
         assert!(r.1.is_some_and(|(t, _)| t < 3.0), "{}: {:?}", r.0, r.1);
     }
-    // Clearly higher EM power than the initial layout: measured 1.45x (the thesis's 2x came
-    // with EM power beyond the pedal's, which this pedal interpretation does not give):
-    // at least 1.3x.
-    assert!(sporty.2 > 1.3 * initial.2, "sporty {} vs initial {}", sporty.2, initial.2);
+    // Issue #12: with the thesis's sporty gain 1.5 the kick crosses the battery window and
+    // the running EG widens it ((3.76)-(3.78)): sporty peaks at >= 70 kW (thesis ~80 kW),
+    // >= 1.8 x the initial layout's EM power (thesis ~2 x) and >= 1.3 x its EM speed
+    // (thesis 3100 vs 2200 rpm).
+    assert!(sporty.2 >= 70e3, "sporty peak EM power {}", sporty.2);
+    assert!(sporty.2 >= 1.8 * initial.2, "sporty {} vs initial {}", sporty.2, initial.2);
+    assert!(sporty.3 >= 1.3 * initial.3, "sporty EM speed {} vs initial {}", sporty.3, initial.3);
 }
 
 #[test]
@@ -179,5 +182,8 @@ fn at_half_load_the_ice_starts_at_a_higher_speed_for_eco_than_for_sporty() {
         .collect();
     let (eco, sporty) = (starts[1], starts[3]);
     println!("thesis: 13 m/s (eco) vs 7 m/s (sporty)");
-    assert!(eco > sporty + 1.0, "eco {eco} vs sporty {sporty}");
+    // Issue #12: at high SOC the map starts the ICE no earlier than TC1 for pedals <= 0.5,
+    // so eco starts where TC1 fires at 50 % pedal, sporty (adapted pedal 0.75) earlier.
+    assert!((12.0..=14.0).contains(&eco), "eco {eco}");
+    assert!((6.5..=8.0).contains(&sporty), "sporty {sporty}");
 }

@@ -247,6 +247,8 @@ pub struct QuasistaticModel {
     battery_temp: f64,
     /// The HCU's mode map (its parallel window decides the clutch).
     map: PedalMap,
+    /// Parallel mode modelled (`[pcs].parallel_mode` = 1), else series only (§3.4.4.2).
+    pub parallel_mode: bool,
     /// ω_clutch / ω_EM = i_ICE / i_EM.
     clutch_per_em: f64,
     /// Capacity [A·s].
@@ -306,6 +308,7 @@ impl QuasistaticModel {
             battery: b.clone(),
             battery_temp: data.pcs.battery_temperature.value,
             map: PedalMap::from_data(data),
+            parallel_mode: data.pcs.parallel_mode.value == 1.0,
             clutch_per_em: i2 / i1,
             capacity: b.capacity.value * 3600.0,
             p_charge_max: b.power_charge_max.value,
@@ -397,7 +400,7 @@ impl QuasistaticModel {
             } else {
                 self.map.in_parallel_entry(s.v, pedal, s.a)
             };
-            s.parallel = parallel;
+            s.parallel = parallel && self.parallel_mode;
         }
         // ICE while on: speeds first (3.94 needs the next step's speed), then the rest. In
         // parallel the ICE turns at the clutch speed.

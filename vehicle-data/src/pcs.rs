@@ -37,6 +37,10 @@ pub struct Pcs {
     pub charge_power: Quantity,
     /// Battery temperature for U_oc(SOC) and R_i(SOC) of (3.101) [degC].
     pub battery_temperature: Quantity,
+    /// 0: the thesis's series-only quasistatic model (§3.4.4.2, "combined mode hardly ever
+    /// occurs"); 1: with the HCU's parallel mode where its map engages it [1].
+    #[serde(default = "default_parallel_mode")]
+    pub parallel_mode: Quantity,
 }
 
 impl Pcs {
@@ -56,6 +60,10 @@ impl Pcs {
         self.start_time.check(&k("start_time"), "s", 0.0, 10.0)?;
         self.charge_power.check(&k("charge_power"), "W", 0.0, 100e3)?;
         self.battery_temperature.check(&k("battery_temperature"), "degC", -40.0, 60.0)?;
+        self.parallel_mode.check(&k("parallel_mode"), "1", 0.0, 1.0)?;
+        if self.parallel_mode.value.fract() != 0.0 {
+            return Err(DataError(format!("{}: {} is not 0 or 1", k("parallel_mode"), self.parallel_mode.value)));
+        }
         if self.infeasible_penalty.value <= self.final_soc_penalty.value {
             return Err(DataError(format!(
                 "{} {} kg must exceed {} {} kg (an infeasible point must cost more than any final-SOC miss)",
@@ -101,4 +109,9 @@ mod tests {
             assert!(e.0.contains(msg), "{to}: {e}");
         }
     }
+}
+
+// Default for data files written before issue #12 (the value of data/hev_default.toml).
+fn default_parallel_mode() -> Quantity {
+    Quantity { value: 0.0, unit: "1".into(), source: "default: thesis §3.4.4.2 series-only model".into() }
 }
