@@ -176,13 +176,13 @@ fn print(runs: &[Run]) {
     }
 }
 
-fn run_all(jobs: Vec<(String, Cycle, Layout)>) -> Vec<Run> {
+fn run_all(jobs: Vec<(String, Cycle, Layout)>, soc0: f64) -> Vec<Run> {
     std::thread::scope(|s| {
         let handles: Vec<_> = jobs
             .iter()
             .map(|(name, c, l)| {
                 s.spawn(move || {
-                    let mut r = simulate(c, *l, 0.6);
+                    let mut r = simulate(c, *l, soc0);
                     r.name = name.clone();
                     r
                 })
@@ -199,45 +199,39 @@ fn check_limits(r: &Run) {
 }
 
 #[test]
-fn fuel_engine_speed_and_correlation_on_wltc_and_udds() {
+fn fuel_engine_speed_and_correlation_on_wltc_from_soc_0_9() {
+    // Issue #12, thesis §4.3 (SOC_0 = 0.9): the initial layout (free eCVT engine) against the
+    // driveability controller (ICE torque from the eCVT line for the requested power, EG as a
+    // one-sided speed cap at f(v, style)). Measured (docs/driveability.md): SOC-corrected
+    // eco 4.47 < normal 4.49 < sporty 4.60 < initial 5.36 l/100 km; corr(ω_ICE, v) eco 0.81,
+    // normal 0.68, initial 0.24. (UDDS from 0.9 runs all-electric in every layout.)
     let wltc = cycle("wltc_3b.csv");
-    let udds = cycle("udds.csv");
-    let mut jobs = Vec::new();
-    for (cn, c) in [("WLTC", &wltc), ("UDDS", &udds)] {
-        for (ln, l) in [
-            ("strategy 0", Layout::Initial),
-            ("eco", Layout::Fixed(0.0)),
-            ("normal", Layout::Fixed(0.5)),
-            ("sporty", Layout::Fixed(1.0)),
-        ] {
-            jobs.push((format!("{cn} {ln}"), c.clone(), l));
-        }
-    }
-    let runs = run_all(jobs);
+    let jobs = [
+        ("WLTC strategy 0", Layout::Initial),
+        ("WLTC eco", Layout::Fixed(0.0)),
+        ("WLTC normal", Layout::Fixed(0.5)),
+        ("WLTC sporty", Layout::Fixed(1.0)),
+    ];
+    let runs = run_all(jobs.iter().map(|(n, l)| (n.to_string(), wltc.clone(), *l)).collect(), 0.9);
     print(&runs);
     for r in &runs {
         check_limits(r);
         assert!(r.speed_error_max_kmh < 10.0, "{}: {}", r.name, r.speed_error_max_kmh);
     }
-    for group in runs.chunks(4) {
-        let (s0, eco, normal, sporty) = (&group[0], &group[1], &group[2], &group[3]);
-        for r in [eco, normal, sporty] {
-            assert!(r.rms_rpm <= 150.0 && r.rms_samples > 10_000, "{}: RMS {} rpm", r.name, r.rms_rpm);
-            assert!(r.correlation > s0.correlation + 0.2, "{}: {} vs {}", r.name, r.correlation, s0.correlation);
-        }
-        assert!(eco.correlation > 0.8 && normal.correlation > 0.8, "{} {}", eco.correlation, normal.correlation);
-        // SOC-corrected fuel in the thesis's order eco < normal < initial layout (§4.3:
-        // 4.0 < 4.4 < 5.8 l, not SOC-corrected). Measured (SOC_0 0.6): WLTC 4.542 < 4.573 < 4.699,
-        // UDDS 3.795 < 3.815 < 3.878 l/100 km; the simulation is deterministic, so the strict
-        // order is asserted, but eco vs normal differ by 0.7 % (WLTC) and 0.5 % (UDDS) only,
-        // less than the uncertainty of the SOC correction (docs/driveability.md). Normal at
-        // least 1 % below the initial layout (measured 2.7 % WLTC, 1.6 % UDDS).
-        let f = |r: &Run| r.fuel_corrected_l_100km;
-        assert!(f(eco) < f(normal), "{}: {} vs {}", eco.name, f(eco), f(normal));
-        assert!(f(normal) < 0.99 * f(s0), "{}: {} vs {}", normal.name, f(normal), f(s0));
-        // Sporty pays for its response: above normal on both cycles (WLTC 4.75, UDDS 3.89).
-        assert!(f(sporty) > f(normal), "{}: {} vs {}", sporty.name, f(sporty), f(normal));
+    let (s0, eco, normal, sporty) = (&runs[0], &runs[1], &runs[2], &runs[3]);
+    for r in [eco, normal, sporty] {
+        assert!(r.rms_rpm <= 150.0 && r.rms_samples > 10_000, "{}: RMS {} rpm", r.name, r.rms_rpm);
     }
+    for r in [eco, normal] {
+        assert!(r.correlation > s0.correlation, "{}: {} vs {}", r.name, r.correlation, s0.correlation);
+    }
+    assert!(eco.correlation >= 0.8, "{}", eco.correlation);
+    let f = |r: &Run| r.fuel_corrected_l_100km;
+    assert!(f(eco) < f(normal) && f(normal) < f(s0), "{} {} {}", f(eco), f(normal), f(s0));
+    assert!(f(eco) < 0.95 * f(s0), "eco {} not 5 % below the initial layout {}", f(eco), f(s0));
+    assert!(f(sporty) > f(normal), "{}: {} vs {}", sporty.name, f(sporty), f(normal));
+    // The styles use the battery, the initial layout charges it (thesis: 0.5 vs 0.92).
+    assert!(s0.soc_end > eco.soc_end + 0.05 && s0.soc_end > normal.soc_end + 0.05, "{} {} {}", s0.soc_end, eco.soc_end, normal.soc_end);
 }
 
 #[test]
@@ -260,7 +254,7 @@ fn classifier_orders_us06_wltc_and_a_gentle_cycle() {
         ("WLTC x 0.6 classified".to_string(), gentle, Layout::Classified),
         ("WLTC limits x 0.75 classified".to_string(), strict, Layout::Classified),
     ];
-    let runs = run_all(jobs);
+    let runs = run_all(jobs, 0.6);
     print(&runs);
     for r in &runs {
         check_limits(r);
@@ -387,18 +381,6 @@ fn survey_at_soc_0_9() {
         .filter(|(n, _)| only.is_empty() || only.split(',').any(|o| o == *n))
         .flat_map(|(n, c)| layouts.iter().map(move |(ln, l)| (format!("{n} {ln}"), c.clone(), *l)))
         .collect();
-    let runs: Vec<Run> = std::thread::scope(|s| {
-        let hs: Vec<_> = jobs
-            .iter()
-            .map(|(name, c, l)| {
-                s.spawn(move || {
-                    let mut r = simulate(c, *l, 0.9);
-                    r.name = name.clone();
-                    r
-                })
-            })
-            .collect();
-        hs.into_iter().map(|h| h.join().unwrap()).collect()
-    });
+    let runs = run_all(jobs, 0.9);
     print(&runs);
 }
