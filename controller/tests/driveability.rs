@@ -231,7 +231,13 @@ fn fuel_engine_speed_and_correlation_on_wltc_from_soc_0_9() {
     assert!(f(eco) < 0.95 * f(s0), "eco {} not 5 % below the initial layout {}", f(eco), f(s0));
     assert!(f(sporty) > f(normal), "{}: {} vs {}", sporty.name, f(sporty), f(normal));
     // The styles use the battery, the initial layout charges it (thesis: 0.5 vs 0.92).
-    assert!(s0.soc_end > eco.soc_end + 0.05 && s0.soc_end > normal.soc_end + 0.05, "{} {} {}", s0.soc_end, eco.soc_end, normal.soc_end);
+    assert!(
+        s0.soc_end > eco.soc_end + 0.05 && s0.soc_end > normal.soc_end + 0.05,
+        "{} {} {}",
+        s0.soc_end,
+        eco.soc_end,
+        normal.soc_end
+    );
 }
 
 #[test]
@@ -365,7 +371,7 @@ fn manoeuvres_full_load_identical_ice_start_and_pedal_kick_per_style() {
 fn survey_at_soc_0_9() {
     let wltc = cycle("wltc_3b.csv");
     let (udds, hwfet, us06) = (cycle("udds.csv"), cycle("hwfet.csv"), cycle("us06.csv"));
-    let cycles = vec![
+    let cycles = [
         ("WLTC", wltc.clone()),
         ("UDDS", udds.clone()),
         ("HWFET", hwfet.clone()),

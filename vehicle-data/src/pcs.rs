@@ -43,6 +43,11 @@ pub struct Pcs {
     pub parallel_mode: Quantity,
 }
 
+// Default for data files written before issue #12 (the value of data/hev_default.toml).
+fn default_parallel_mode() -> Quantity {
+    Quantity { value: 0.0, unit: "1".into(), source: "default: thesis §3.4.4.2 series-only model".into() }
+}
+
 impl Pcs {
     /// Checks units, plausible ranges and sources; `section` is the TOML table name.
     pub fn check(&self, section: &str) -> Result<(), DataError> {
@@ -109,9 +114,4 @@ mod tests {
             assert!(e.0.contains(msg), "{to}: {e}");
         }
     }
-}
-
-// Default for data files written before issue #12 (the value of data/hev_default.toml).
-fn default_parallel_mode() -> Quantity {
-    Quantity { value: 0.0, unit: "1".into(), source: "default: thesis §3.4.4.2 series-only model".into() }
 }
