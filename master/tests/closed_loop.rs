@@ -63,18 +63,10 @@ fn run_with(cycle: &str, soc_init: f64, extra: &[Setting]) -> Totals {
     t
 }
 
-/// The checks of issue #5 item 6 on one run.
+/// The checks of issue #5 item 6 on one run of strategy 1 or 2 (or the load-following
+/// initial layout), whose mode map restarts the ICE only after 2 s off.
 fn check(cycle: &str, t: &Totals) {
-    let distance_error = (t.distance - t.distance_cycle).abs() / t.distance_cycle;
-    assert!(distance_error <= 0.01, "{cycle}: distance error {distance_error}");
-    // ±2 km/h everywhere: the default vehicle is never at a physical limit on these cycles.
-    assert!(t.speed_error_max <= 2.0 / 3.6, "{cycle}: speed error {} m/s", t.speed_error_max);
-    // Battery limits with at most 1 % overshoot.
-    assert!(t.p_bat_max <= 1.01 * P_DISCHARGE_MAX, "{cycle}: P {}", t.p_bat_max);
-    assert!(t.p_bat_min >= 1.01 * P_CHARGE_MAX, "{cycle}: P {}", t.p_bat_min);
-    assert!(t.i_bat_max <= 1.01 * I_DISCHARGE_MAX, "{cycle}: I {}", t.i_bat_max);
-    assert!(t.i_bat_min >= 1.01 * I_CHARGE_MAX, "{cycle}: I {}", t.i_bat_min);
-    assert!(t.soc_min >= SOC_MIN && t.soc_max <= SOC_MAX, "{cycle}: SOC [{}, {}]", t.soc_min, t.soc_max);
+    check_limits(cycle, t);
     // No start within 2 s of a stop unless a transition condition forces it: TC1 (3.64)
     // starts the ICE when the EM power exceeds P_lim,dchg − 30 kW; the battery then supplies
     // at least that less the margin of TC5 (10 kW).
@@ -86,18 +78,33 @@ fn check(cycle: &str, t: &Totals) {
     );
 }
 
+/// The checks of issue #5 item 6 without the 2 s restart rule: the default initial layout
+/// (strategy 0) may change the ICE state every second (thesis §4.3, issue #12).
+fn check_limits(cycle: &str, t: &Totals) {
+    let distance_error = (t.distance - t.distance_cycle).abs() / t.distance_cycle;
+    assert!(distance_error <= 0.01, "{cycle}: distance error {distance_error}");
+    // ±2 km/h everywhere: the default vehicle is never at a physical limit on these cycles.
+    assert!(t.speed_error_max <= 2.0 / 3.6, "{cycle}: speed error {} m/s", t.speed_error_max);
+    // Battery limits with at most 1 % overshoot.
+    assert!(t.p_bat_max <= 1.01 * P_DISCHARGE_MAX, "{cycle}: P {}", t.p_bat_max);
+    assert!(t.p_bat_min >= 1.01 * P_CHARGE_MAX, "{cycle}: P {}", t.p_bat_min);
+    assert!(t.i_bat_max <= 1.01 * I_DISCHARGE_MAX, "{cycle}: I {}", t.i_bat_max);
+    assert!(t.i_bat_min >= 1.01 * I_CHARGE_MAX, "{cycle}: I {}", t.i_bat_min);
+    assert!(t.soc_min >= SOC_MIN && t.soc_max <= SOC_MAX, "{cycle}: SOC [{}, {}]", t.soc_min, t.soc_max);
+}
+
 #[test]
 fn strategy_0_on_the_five_cycles_from_soc_0_9() {
     for cycle in ["wltc_3b", "udds", "hwfet", "us06", "nedc"] {
         let t = run(cycle, 0.9);
-        check(cycle, &t);
+        check_limits(cycle, &t);
     }
 }
 
 #[test]
 fn low_soc_start_keeps_the_battery_above_soc_min_with_the_ice_on() {
     let t = run("wltc_3b", 0.31);
-    check("wltc_3b", &t);
+    check_limits("wltc_3b", &t);
     assert!(t.ice_on_time > 0.2 * t.duration, "ICE on {} of {} s", t.ice_on_time, t.duration);
     assert!(t.soc_final > 0.31, "charged back: {}", t.soc_final);
 }
@@ -105,7 +112,7 @@ fn low_soc_start_keeps_the_battery_above_soc_min_with_the_ice_on() {
 #[test]
 fn full_battery_start_does_not_overcharge() {
     let t = run("udds", 0.95);
-    check("udds", &t);
+    check_limits("udds", &t);
     assert!(t.soc_max <= SOC_MAX);
 }
 
@@ -191,8 +198,12 @@ fn thesis_fuel_relations_through_the_fmus_from_soc_0_9() {
         });
         let f: Vec<f64> = runs.iter().map(|t| corrected(name, t)).collect();
         let u: Vec<f64> = runs.iter().map(uncorrected).collect();
-        for (n, t) in ["initial", "eco", "normal"].iter().zip(&runs) {
-            check(name, t);
+        for (i, (n, t)) in ["initial", "eco", "normal"].iter().zip(&runs).enumerate() {
+            if i == 0 {
+                check_limits(name, t);
+            } else {
+                check(name, t);
+            }
             println!(
                 "{name} {n}: {:.3} l/100 km, SOC-corrected {:.3}, SOC 0.9 -> {:.3}, ICE starts {}, on {:.0} s",
                 uncorrected(t),
