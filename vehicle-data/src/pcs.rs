@@ -45,7 +45,7 @@ pub struct Pcs {
 
 // Default for data files written before issue #12 (the value of data/hev_default.toml).
 fn default_parallel_mode() -> Quantity {
-    Quantity { value: 0.0, unit: "1".into(), source: "default: thesis §3.4.4.2 series-only model".into() }
+    Quantity { value: 1.0, unit: "1".into(), source: "default: the model with parallel mode (before issue #12)".into() }
 }
 
 impl Pcs {
