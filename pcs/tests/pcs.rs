@@ -213,3 +213,22 @@ fn an_oversized_grid_is_an_error_not_an_abort() {
     assert!(matches!(e, PcsError::InvalidArgument(_)) && e.to_string().contains("1 GiB"), "{e}");
     assert!(hev_pcs::DpSolver::new(3646, 4096, 2).is_ok());
 }
+
+/// Issue #12: `[pcs].parallel_mode = 0` is the thesis's series-only model (§3.4.4.2): no step
+/// is parallel, and a running ICE then turns on the engine-speed line in every step; with the
+/// default (1) WLTC's extra-high phase has parallel steps.
+#[test]
+fn series_only_option_marks_no_parallel_step() {
+    let mut d = data();
+    let (_, with) = profile(&d, &wltc());
+    let n_with = with.steps.iter().filter(|s| s.parallel).count();
+    assert!(n_with > 60, "parallel steps with the extension: {n_with}");
+    d.pcs.parallel_mode.value = 0.0;
+    let (m, without) = profile(&d, &wltc());
+    assert!(!m.parallel_mode);
+    assert_eq!(without.steps.iter().filter(|s| s.parallel).count(), 0);
+    // The same demand either way; only the ICE-on fields differ in the former parallel steps.
+    for (a, b) in with.steps.iter().zip(&without.steps) {
+        assert_eq!((a.v, a.t_em), (b.v, b.t_em));
+    }
+}
