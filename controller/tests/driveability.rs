@@ -204,7 +204,7 @@ fn fuel_engine_speed_and_correlation_on_wltc_from_soc_0_9() {
     // driveability controller (ICE torque from the eCVT line for the requested power, EG as a
     // one-sided speed cap at f(v, style)). Measured (docs/driveability.md): SOC-corrected
     // eco 4.47 < normal 4.49 < sporty 4.60 < initial 5.36 l/100 km; corr(ω_ICE, v) eco 0.81,
-    // normal 0.68, initial 0.24. (UDDS from 0.9 runs all-electric in every layout.)
+    // normal 0.68, initial 0.39. (UDDS from 0.9 runs all-electric in every layout.)
     let wltc = cycle("wltc_3b.csv");
     let jobs = [
         ("WLTC strategy 0", Layout::Initial),
