@@ -63,18 +63,10 @@ fn run_with(cycle: &str, soc_init: f64, extra: &[Setting]) -> Totals {
     t
 }
 
-/// The checks of issue #5 item 6 on one run.
+/// The checks of issue #5 item 6 on one run of strategy 1 or 2 (or the load-following
+/// initial layout), whose mode map restarts the ICE only after 2 s off.
 fn check(cycle: &str, t: &Totals) {
-    let distance_error = (t.distance - t.distance_cycle).abs() / t.distance_cycle;
-    assert!(distance_error <= 0.01, "{cycle}: distance error {distance_error}");
-    // ±2 km/h everywhere: the default vehicle is never at a physical limit on these cycles.
-    assert!(t.speed_error_max <= 2.0 / 3.6, "{cycle}: speed error {} m/s", t.speed_error_max);
-    // Battery limits with at most 1 % overshoot.
-    assert!(t.p_bat_max <= 1.01 * P_DISCHARGE_MAX, "{cycle}: P {}", t.p_bat_max);
-    assert!(t.p_bat_min >= 1.01 * P_CHARGE_MAX, "{cycle}: P {}", t.p_bat_min);
-    assert!(t.i_bat_max <= 1.01 * I_DISCHARGE_MAX, "{cycle}: I {}", t.i_bat_max);
-    assert!(t.i_bat_min >= 1.01 * I_CHARGE_MAX, "{cycle}: I {}", t.i_bat_min);
-    assert!(t.soc_min >= SOC_MIN && t.soc_max <= SOC_MAX, "{cycle}: SOC [{}, {}]", t.soc_min, t.soc_max);
+    check_limits(cycle, t);
     // No start within 2 s of a stop unless a transition condition forces it: TC1 (3.64)
     // starts the ICE when the EM power exceeds P_lim,dchg − 30 kW; the battery then supplies
     // at least that less the margin of TC5 (10 kW).
@@ -86,18 +78,33 @@ fn check(cycle: &str, t: &Totals) {
     );
 }
 
+/// The checks of issue #5 item 6 without the 2 s restart rule: the default initial layout
+/// (strategy 0) may change the ICE state every second (thesis §4.3, issue #12).
+fn check_limits(cycle: &str, t: &Totals) {
+    let distance_error = (t.distance - t.distance_cycle).abs() / t.distance_cycle;
+    assert!(distance_error <= 0.01, "{cycle}: distance error {distance_error}");
+    // ±2 km/h everywhere: the default vehicle is never at a physical limit on these cycles.
+    assert!(t.speed_error_max <= 2.0 / 3.6, "{cycle}: speed error {} m/s", t.speed_error_max);
+    // Battery limits with at most 1 % overshoot.
+    assert!(t.p_bat_max <= 1.01 * P_DISCHARGE_MAX, "{cycle}: P {}", t.p_bat_max);
+    assert!(t.p_bat_min >= 1.01 * P_CHARGE_MAX, "{cycle}: P {}", t.p_bat_min);
+    assert!(t.i_bat_max <= 1.01 * I_DISCHARGE_MAX, "{cycle}: I {}", t.i_bat_max);
+    assert!(t.i_bat_min >= 1.01 * I_CHARGE_MAX, "{cycle}: I {}", t.i_bat_min);
+    assert!(t.soc_min >= SOC_MIN && t.soc_max <= SOC_MAX, "{cycle}: SOC [{}, {}]", t.soc_min, t.soc_max);
+}
+
 #[test]
 fn strategy_0_on_the_five_cycles_from_soc_0_9() {
     for cycle in ["wltc_3b", "udds", "hwfet", "us06", "nedc"] {
         let t = run(cycle, 0.9);
-        check(cycle, &t);
+        check_limits(cycle, &t);
     }
 }
 
 #[test]
 fn low_soc_start_keeps_the_battery_above_soc_min_with_the_ice_on() {
     let t = run("wltc_3b", 0.31);
-    check("wltc_3b", &t);
+    check_limits("wltc_3b", &t);
     assert!(t.ice_on_time > 0.2 * t.duration, "ICE on {} of {} s", t.ice_on_time, t.duration);
     assert!(t.soc_final > 0.31, "charged back: {}", t.soc_final);
 }
@@ -105,7 +112,7 @@ fn low_soc_start_keeps_the_battery_above_soc_min_with_the_ice_on() {
 #[test]
 fn full_battery_start_does_not_overcharge() {
     let t = run("udds", 0.95);
-    check("udds", &t);
+    check_limits("udds", &t);
     assert!(t.soc_max <= SOC_MAX);
 }
 
@@ -132,33 +139,95 @@ fn corrected(cycle: &str, t: &Totals) -> f64 {
     hevsim::summary::Summary::new(cycle, 0, "", 1e-3, t, fuel, 0.0).fuel_l_per_100km_soc_corrected
 }
 
+/// One run of `cycle` (any `hev_cycle::Cycle`, e.g. a concatenation) with `extra` settings.
+fn run_cycle(cycle: &hev_cycle::Cycle, soc_init: f64, extra: &[Setting]) -> Totals {
+    let fmu = root().join("target").join("fmu");
+    assert!(fmu.join("hev_vehicle.fmu").is_file(), "run scripts/build-fmus first");
+    let settings = vec![Setting { name: "soc_init".into(), value: soc_init.to_string() }]
+        .into_iter()
+        .chain(extra.iter().cloned())
+        .collect();
+    let config = Config { output_interval: 10.0, ..Config::new(&fmu, settings) };
+    let mut stimulus = CycleStimulus::new(cycle.clone());
+    let stop = stimulus.duration();
+    let mut sim = CoSimulation::new(config, stop, stimulus.at(0.0)).unwrap();
+    sim.run(&mut stimulus, stop, &mut Vec::new(), &mut |_| {}).unwrap()
+}
+
+/// Fuel [l/100 km] without the SOC correction.
+fn uncorrected(t: &Totals) -> f64 {
+    let data = hev_data::VehicleData::default_data().unwrap();
+    t.fuel_mass / data.fuel.density.value * 1000.0 / (t.distance / 1000.0) * 100.0
+}
+
+fn style(s: &str) -> Vec<Setting> {
+    vec![
+        Setting { name: "hcu.strategy".into(), value: "1".into() },
+        Setting { name: "hcu.style_mode".into(), value: "1".into() },
+        Setting { name: "hcu.style_fixed".into(), value: s.into() },
+    ]
+}
+
 #[test]
-fn strategy_1_fuel_order_through_the_fmus() {
-    // Issue #6: SOC-corrected fuel eco < normal < initial layout on WLTC and UDDS (thesis
-    // §4.3's order), here through the FMUs from SOC 0.6 as the Rust bench
-    // (controller/tests/driveability.rs; measured there WLTC 4.54 < 4.57 < 4.70, UDDS
-    // 3.80 < 3.82 < 3.88 l/100 km). The FMU runs the same code, so the same strict order;
-    // normal at least 1 % below the initial layout.
-    let style = |s: &str| {
-        vec![
-            Setting { name: "hcu.strategy".into(), value: "1".into() },
-            Setting { name: "hcu.style_mode".into(), value: "1".into() },
-            Setting { name: "hcu.style_fixed".into(), value: s.into() },
-        ]
-    };
-    for cycle in ["wltc_3b", "udds"] {
-        let runs: Vec<(&str, Totals)> = std::thread::scope(|sc| {
-            let hs: Vec<_> = [("initial", vec![]), ("eco", style("0")), ("normal", style("0.5"))]
+fn thesis_fuel_relations_through_the_fmus_from_soc_0_9() {
+    // Issue #12 / thesis §4.3 (SOC_0 = 0.9, fixed styles): the initial layout (free eCVT
+    // engine charging up to the battery's window) against the driveability controller eco
+    // and normal (ICE torque from the eCVT line for the requested power, speed capped at
+    // f(v, style)), on the five public cycles, 2 x WLTC and an unseen composite trip
+    // (UDDS + HWFET + US06: urban, road, motorway). Measured values in docs/driveability.md.
+    let load = |n: &str| hev_cycle::Cycle::from_csv_file(root().join("cycles").join(format!("{n}.csv"))).unwrap();
+    let wltc = load("wltc_3b");
+    let (udds, hwfet, us06) = (load("udds"), load("hwfet"), load("us06"));
+    let cycles = vec![
+        ("wltc_3b", wltc.clone()),
+        ("udds", udds.clone()),
+        ("hwfet", hwfet.clone()),
+        ("us06", us06.clone()),
+        ("nedc", load("nedc")),
+        ("2 x wltc_3b", hev_cycle::Cycle::concatenate(&[&wltc, &wltc]).unwrap()),
+        ("udds+hwfet+us06", hev_cycle::Cycle::concatenate(&[&udds, &hwfet, &us06]).unwrap()),
+    ];
+    let initial = vec![Setting { name: "hcu.strategy".into(), value: "0".into() }];
+    for (name, c) in &cycles {
+        let runs: Vec<Totals> = std::thread::scope(|sc| {
+            let hs: Vec<_> = [initial.clone(), style("0"), style("0.5")]
                 .into_iter()
-                .map(|(n, extra)| sc.spawn(move || (n, run_with(cycle, 0.6, &extra))))
+                .map(|extra| sc.spawn(move || run_cycle(c, 0.9, &extra)))
                 .collect();
             hs.into_iter().map(|h| h.join().unwrap()).collect()
         });
-        let f: Vec<f64> = runs.iter().map(|(_, t)| corrected(cycle, t)).collect();
-        for (n, t) in &runs {
-            check(cycle, t);
-            println!("{cycle} {n}: SOC-corrected {:.3} l/100 km", corrected(cycle, t));
+        let f: Vec<f64> = runs.iter().map(|t| corrected(name, t)).collect();
+        let u: Vec<f64> = runs.iter().map(uncorrected).collect();
+        for (i, (n, t)) in ["initial", "eco", "normal"].iter().zip(&runs).enumerate() {
+            if i == 0 {
+                check_limits(name, t);
+            } else {
+                check(name, t);
+            }
+            println!(
+                "{name} {n}: {:.3} l/100 km, SOC-corrected {:.3}, SOC 0.9 -> {:.3}, ICE starts {}, on {:.0} s",
+                uncorrected(t),
+                corrected(name, t),
+                t.soc_final,
+                t.ice_starts,
+                t.ice_on_time
+            );
         }
-        assert!(f[1] < f[2] && f[2] < 0.99 * f[0], "{cycle}: eco {} normal {} initial {}", f[1], f[2], f[0]);
+        if runs.iter().all(|t| t.fuel_mass == 0.0) {
+            // UDDS from SOC 0.9: all three drive it electrically (the high-SOC map starts the
+            // ICE by TC1 only, which UDDS never reaches), so they are identical.
+            assert!((f[0] - f[1]).abs() < 0.01 * f[0] && (f[0] - f[2]).abs() < 0.01 * f[0], "{name}: {f:?}");
+            continue;
+        }
+        assert!(f[1] < f[2] && f[2] < f[0], "{name}: eco {} normal {} initial {}", f[1], f[2], f[0]);
+        assert!(u[1] < u[2] && u[2] < u[0], "{name} uncorrected: {u:?}");
+        if name.contains("wltc") {
+            assert!(f[1] < 0.95 * f[0], "{name}: eco {} not 5 % below the initial layout {}", f[1], f[0]);
+        }
+        if name.starts_with("2 x") {
+            assert!(u[1] < 0.85 * u[0], "{name}: eco {} not 15 % below the initial layout {} uncorrected", u[1], u[0]);
+            assert!(runs[1].soc_final < 0.75 && runs[2].soc_final < 0.75, "{name}: styles end above 0.75");
+            assert!(runs[0].soc_final > runs[1].soc_final + 0.1, "{name}: the initial layout ends higher");
+        }
     }
 }
