@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="hev_hcu" instantiationToken="{8a41315e-62d2-08db-8576-43760887ba2e}" description="HEV hybrid control unit: operating strategy, driveability controller, predictive charging strategy (thesis §3.2-3.4)" author="hev-fmu developers" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi_shell 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="hev_hcu" instantiationToken="{5c1b6de6-5c5b-1336-cc01-4d6982d420d5}" description="HEV hybrid control unit: operating strategy, driveability controller, predictive charging strategy (thesis §3.2-3.4)" author="hev-fmu developers" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi_shell 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="hev_hcu" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -41,7 +41,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="38" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="39" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
     <String name="param_file" valueReference="0" description="Vehicle data file (TOML, same format as the plant&apos;s); empty = resources/hev_default.toml" causality="parameter" variability="fixed" initial="exact">
       <Start value=""/>
     </String>
@@ -84,6 +84,7 @@
     <Float64 name="p_bat_max" valueReference="35" description="Battery discharge power the strategy keeps to (Table 3.1 with margin and SOC taper)" causality="output" variability="continuous" initial="calculated" unit="W"/>
     <Float64 name="p_bat_min" valueReference="36" description="Battery charge power the strategy keeps to (negative; Table 3.1 with margin and SOC taper)" causality="output" variability="continuous" initial="calculated" unit="W"/>
     <Int32 name="ice_starts" valueReference="37" description="ICE starts (transitions into the start routine) so far" causality="output" variability="discrete" initial="calculated"/>
+    <Float64 name="soc_target" valueReference="38" description="Charge-sustaining SOC target of strategy 1 (and of the load-following initial layout); 0 = the data file&apos;s [strategy].soc_target; at pcs_soc_final it is the charge-depleting / charge-sustaining reference of the PCS (docs/pcs.md)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" max="1.0" start="0.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="21" dependencies=""/>

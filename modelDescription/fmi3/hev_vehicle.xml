@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="hev_vehicle" instantiationToken="{b9316dc8-e96c-55d4-3ef9-4ea5b7568704}" description="HEV plant: combined series/parallel hybrid drivetrain, hub-pitch chassis and driver (thesis §3.1)" author="hev-fmu developers" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi_shell 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="hev_vehicle" instantiationToken="{9a08dba7-0be5-d023-e167-e524a0e6e937}" description="HEV plant: combined series/parallel hybrid drivetrain, hub-pitch chassis and driver (thesis §3.1)" author="hev-fmu developers" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi_shell 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="hev_vehicle" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -10,6 +10,9 @@
     </Unit>
     <Unit name="A.h">
       <BaseUnit s="1" A="1"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
     </Unit>
     <Unit name="N.m">
       <BaseUnit kg="1" m="2" s="-2"/>
@@ -56,7 +59,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="46" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="48" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
     <String name="param_file" valueReference="0" description="Vehicle data file (TOML); empty = resources/hev_default.toml" causality="parameter" variability="fixed" initial="exact">
       <Start value=""/>
     </String>
@@ -105,6 +108,8 @@
     <Float64 name="pitch" valueReference="43" description="Body pitch angle, positive nose down" causality="output" variability="continuous" initial="calculated" unit="rad"/>
     <Float64 name="slip_front" valueReference="44" description="Longitudinal slip of the front (driven) tyres" causality="output" variability="continuous" initial="calculated" unit="1"/>
     <Float64 name="slip_rear" valueReference="45" description="Longitudinal slip of the rear tyres" causality="output" variability="continuous" initial="calculated" unit="1"/>
+    <Int32 name="ice_phase" valueReference="46" description="ICE state: 0 = off (no ignition, at rest), 1 = starting (ignition on, cranked by the EG below the tow speed), 2 = running (ignition on at or above the tow speed; fuelled unless in fuel cut-off), 3 = stopping (ignition off, still turning)" causality="output" variability="discrete" initial="calculated" min="0" max="3"/>
+    <Float64 name="bat_energy_nominal" valueReference="47" description="Nominal battery energy the plant runs with: nominal voltage x capacity (battery.capacity of the data file, or bat_capacity), E_bat,nominal" causality="calculatedParameter" variability="fixed" initial="calculated" unit="J"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="22" dependencies=""/>
@@ -131,6 +136,7 @@
     <Output valueReference="43" dependencies=""/>
     <Output valueReference="44" dependencies=""/>
     <Output valueReference="45" dependencies=""/>
+    <Output valueReference="46" dependencies=""/>
     <InitialUnknown valueReference="22"/>
     <InitialUnknown valueReference="23"/>
     <InitialUnknown valueReference="24"/>
@@ -155,5 +161,7 @@
     <InitialUnknown valueReference="43"/>
     <InitialUnknown valueReference="44"/>
     <InitialUnknown valueReference="45"/>
+    <InitialUnknown valueReference="46"/>
+    <InitialUnknown valueReference="47"/>
   </ModelStructure>
 </fmiModelDescription>
