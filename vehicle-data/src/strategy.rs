@@ -313,7 +313,7 @@ mod tests {
         .unwrap_err();
         assert!(e.0.contains("strategy.soc_ice_force_on 0.4 must not exceed strategy.soc_ice_force_release"), "{e}");
         let e =
-            VehicleData::from_toml(&replace("y = [0.48, 0.48, 0.33", "y = [0.65, 0.48, 0.33"), "x.toml").unwrap_err();
+            VehicleData::from_toml(&replace("y = [0.48, 0.48, 0.33", "y = [0.48, 0.48, 0.65"), "x.toml").unwrap_err();
         assert!(e.0.contains("strategy.series_pedal_falling_high_soc (0.65) must lie below"), "{e}");
     }
 }
