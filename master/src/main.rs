@@ -369,8 +369,7 @@ fn pcs(args: &PcsArgs) -> Result<(), String> {
         Style::Sporty => 1.0,
         _ => 0.5,
     };
-    let (plan, warning) = hev_pcs::plan_cycle_verdict(&data, &cycle, &options, None, &hev_pcs::HEVSIM_PCS_OPTIONS)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let (plan, report) = hevsim::summary::plan_pcs(&data, &cycle, &path, &options)?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("pcs-{}", cycle.name())));
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let write = |name: &str, text: String| {
@@ -378,24 +377,7 @@ fn pcs(args: &PcsArgs) -> Result<(), String> {
         std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))
     };
     write("schedule.csv", plan.schedule_csv())?;
-    let target = args.soc_final.unwrap_or(data.pcs.soc_final.value);
-    let report = hevsim::summary::PcsReport::new(
-        cycle.name(),
-        cycle.distance(),
-        args.soc_init,
-        target,
-        &plan,
-        data.fuel.density.value,
-        warning,
-    );
-    let mut json: serde_json::Value =
-        serde_json::from_str(&plan.summary_json(data.fuel.density.value)).map_err(|e| e.to_string())?;
-    if let (serde_json::Value::Object(map), Ok(serde_json::Value::Object(extra))) =
-        (&mut json, serde_json::to_value(&report))
-    {
-        map.extend(extra);
-    }
-    write("summary.json", serde_json::to_string_pretty(&json).map_err(|e| e.to_string())? + "\n")?;
+    write("summary.json", report.summary_json(&plan, data.fuel.density.value)?)?;
     print!("{}", report.table());
     if let Some(w) = &report.warning {
         eprintln!("hevsim: warning: {w}");

@@ -389,6 +389,18 @@ impl PcsReport {
         }
     }
 
+    /// The `summary.json` of `hevsim pcs` and of Python's `hevsim.pcs`: the plan's own
+    /// `summary_json` fields with this report's merged in (one writer for both surfaces).
+    pub fn summary_json(&self, plan: &hev_pcs::PcsPlan, density: f64) -> Result<String, String> {
+        let mut json: serde_json::Value =
+            serde_json::from_str(&plan.summary_json(density)).map_err(|e| format!("plan summary: {e}"))?;
+        let extra = serde_json::to_value(self).map_err(|e| format!("PCS report: {e}"))?;
+        if let (serde_json::Value::Object(map), serde_json::Value::Object(extra)) = (&mut json, extra) {
+            map.extend(extra);
+        }
+        serde_json::to_string_pretty(&json).map(|t| t + "\n").map_err(|e| e.to_string())
+    }
+
     /// The table `hevsim pcs` prints.
     pub fn table(&self) -> String {
         let rows = [
@@ -417,6 +429,29 @@ impl PcsReport {
         }
         text
     }
+}
+
+/// The PCS plan of `cycle` (read from `cycle_file`) with `data` and `options`, its
+/// feasibility verdict and its report: what `hevsim pcs` and Python's `hevsim.pcs` run.
+pub fn plan_pcs(
+    data: &hev_data::VehicleData,
+    cycle: &hev_cycle::Cycle,
+    cycle_file: &std::path::Path,
+    options: &hev_pcs::PlanOptions,
+) -> Result<(hev_pcs::PcsPlan, PcsReport), String> {
+    let (plan, warning) = hev_pcs::plan_cycle_verdict(data, cycle, options, None, &hev_pcs::HEVSIM_PCS_OPTIONS)
+        .map_err(|e| format!("{}: {e}", cycle_file.display()))?;
+    let target = options.soc_final.unwrap_or(data.pcs.soc_final.value);
+    let report = PcsReport::new(
+        cycle.name(),
+        cycle.distance(),
+        options.soc_init,
+        target,
+        &plan,
+        data.fuel.density.value,
+        warning,
+    );
+    Ok((plan, report))
 }
 
 #[cfg(test)]

@@ -221,8 +221,8 @@ fn pcs(
             "sporty" => 1.0,
             other => return Err(format!("style '{other}': expected eco, normal or sporty")),
         };
-        let plan = hev_pcs::plan_cycle(&data, &c, &options, None).map_err(|e| format!("{}: {e}", cycle.display()))?;
-        Ok((plan.schedule_csv(), plan.summary_json(data.fuel.density.value)))
+        let (plan, report) = hevsim::summary::plan_pcs(&data, &c, &cycle, &options)?;
+        Ok((plan.schedule_csv(), report.summary_json(&plan, data.fuel.density.value)?))
     })
     .map_err(error)
 }
