@@ -676,14 +676,19 @@ impl Strategy {
         let (mut em_t, mut eg_t) = (em_wanted, out.eg_torque_dem);
         let mut p_em = electrical_power(&self.em, w_em, em_t);
         let mut p_eg = electrical_power(&self.eg, w_eg, eg_t);
+        // Cranking is exempt from the SOC taper of the discharge window: the taper keeps the
+        // EM from driving the battery below SOC_min, but the start is what recharges it, so
+        // the EG's cranking power (a few kW for well under a second) is the start reserve a
+        // battery management keeps. Without it a start at SOC_min never completes.
+        let hi_eg = if ice_state == IceState::Starting { hi.max(p_eg) } else { hi };
         if p_em + p_eg > hi {
             // Too much discharge: less EM motoring first, then less EG motoring.
             if p_em > 0.0 {
                 em_t = torque_within_power(&self.em, w_em, em_t, f64::NEG_INFINITY, (hi - p_eg).max(0.0));
                 p_em = electrical_power(&self.em, w_em, em_t);
             }
-            if p_em + p_eg > hi && p_eg > 0.0 {
-                eg_t = torque_within_power(&self.eg, w_eg, eg_t, f64::NEG_INFINITY, (hi - p_em).max(0.0));
+            if p_em + p_eg > hi_eg && p_eg > 0.0 {
+                eg_t = torque_within_power(&self.eg, w_eg, eg_t, f64::NEG_INFINITY, (hi_eg - p_em).max(0.0));
             }
         } else if p_em + p_eg < lo {
             // Too much charge: less EG generation first (the recuperation has priority over
@@ -876,6 +881,27 @@ mod tests {
         ] {
             assert!(x.is_finite());
         }
+    }
+
+    #[test]
+    fn a_start_at_soc_min_cranks_with_the_start_reserve_while_the_em_gets_nothing() {
+        let s = strategy();
+        let soc = s.limits.soc_min;
+        let mut st = s.initial_state(soc);
+        // The crankshaft already turning a little (the step after the first crank torque).
+        let input = Inputs { w_ice: 1.0, ..cruise(0.3, 0.0, 5.0, soc) };
+        let o = (0..3000)
+            .map(|_| s.step(&mut st, &input, 1e-3))
+            .find(|o| o.ice_state == IceState::Starting)
+            .unwrap_or_default();
+        assert_eq!(o.ice_state, IceState::Starting, "the SOC guard starts the ICE at SOC_min");
+        assert_eq!(o.window.discharge, 0.0, "no discharge window at SOC_min");
+        assert!(
+            (o.eg_torque_dem - s.start_torque.min(s.eg.torque_limit(1.0))).abs() < 1e-9 && o.eg_torque_dem > 0.0,
+            "the EG cranks with its start torque: {}",
+            o.eg_torque_dem
+        );
+        assert!(electrical_power(&s.em, input.w_em, o.em_torque_dem) <= 1e-9, "EM motoring: {}", o.em_torque_dem);
     }
 
     #[test]

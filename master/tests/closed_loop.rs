@@ -109,6 +109,25 @@ fn low_soc_start_keeps_the_battery_above_soc_min_with_the_ice_on() {
     assert!(t.soc_final > 0.31, "charged back: {}", t.soc_final);
 }
 
+/// From SOC_min exactly the discharge window is closed; the start must still crank (the
+/// start reserve, controller `Strategy::step`) and the vehicle follow the cycle. The crank and
+/// the auxiliaries before the ICE fires take the SOC below SOC_min by at most 1e-4
+/// (≈ 2.4 kJ of the 24 MJ battery).
+#[test]
+fn a_start_from_soc_min_cranks_and_follows_the_cycle() {
+    let t = run("wltc_3b", SOC_MIN);
+    let distance_error = (t.distance - t.distance_cycle).abs() / t.distance_cycle;
+    assert!(distance_error <= 0.01, "distance error {distance_error}");
+    assert!(t.speed_error_max <= 2.0 / 3.6, "speed error {} m/s", t.speed_error_max);
+    assert!(
+        t.fuel_mass > 0.0 && t.ice_on_time > 0.2 * t.duration,
+        "ICE on {} s, fuel {} kg",
+        t.ice_on_time,
+        t.fuel_mass
+    );
+    assert!(t.soc_min >= SOC_MIN - 1e-4 && t.soc_final > SOC_MIN, "SOC [{}, final {}]", t.soc_min, t.soc_final);
+}
+
 #[test]
 fn full_battery_start_does_not_overcharge() {
     let t = run("udds", 0.95);
