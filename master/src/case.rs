@@ -1,21 +1,23 @@
 //! One case: FMU settings, data-file overrides, a drive cycle (or manoeuvre) and a
-//! communication step → the run's [`Summary`], with an optional trace, and no files unless
-//! asked. `hevsim sweep` runs its cases through [`run_case`]; `hevsim run --set data.…`
-//! uses [`resolve_data`].
+//! communication step → the run's [`Summary`], with any observers (a trace, a CSV
+//! recorder), and no files unless asked. `hevsim sweep`, `hevsim study` and Python run
+//! their cases through [`run_case`]; `hevsim run --set data.…` uses [`resolve_data`]. Every
+//! surface builds its summary with [`summarise`] (the FMUs' and the master's warnings, the
+//! cycle warning, the PCS plan's fuel).
 //!
 //! [`Fmus`] unpacks both archives once and keeps their binaries loaded for the life of the
 //! process part that runs cases, so a case costs only `fmi2Instantiate` and its run.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use hev_data::VehicleData;
 
-use crate::cosim::{CoSimulation, Config, Setting, Stimulus};
+use crate::cosim::{CoSimulation, Config, Setting, Stimulus, Totals};
 use crate::cycle::CycleStimulus;
 use crate::fmi2::Library;
 use crate::manoeuvre::Manoeuvre;
 use crate::model_description::UnpackedFmu;
+use crate::observe::{Observer, SummaryAccumulator, Together};
 use crate::summary::{FuelData, Summary};
 
 /// What drives a case.
@@ -142,14 +144,82 @@ fn style_label(settings: &[Setting]) -> String {
     }
 }
 
+/// The PCS plan a strategy-2 run follows, as the master plans it again.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlannedFuel {
+    /// Planned fuel [kg].
+    pub fuel_kg: f64,
+    /// The plan's final SOC.
+    pub final_soc: f64,
+    /// The cycle's distance [m].
+    pub distance: f64,
+}
+
+/// The fuel, final SOC and cycle distance of the PCS plan the HCU follows: the same plan
+/// (`hev_pcs::plan_cycle_verdict`) from the HCU's PCS parameters and the plant's initial
+/// SOC, read back from the FMUs after initialisation; `None` when they cannot be read or
+/// the plan fails (the HCU reports why).
+pub fn planned_fuel(sim: &mut CoSimulation, cycle: &Path, data: &VehicleData) -> Option<PlannedFuel> {
+    let cycle = hev_cycle::Cycle::from_csv_file(cycle).ok()?;
+    let mut options = hev_pcs::PlanOptions::new(sim.plant_real("soc").ok()?);
+    options.grid = usize::try_from(sim.hcu_integer("pcs_soc_grid").ok()?).ok();
+    options.soc_final = Some(sim.hcu_real("pcs_soc_final").ok()?);
+    options.dt = Some(sim.hcu_real("pcs_dt").ok()?);
+    options.style = if sim.hcu_integer("style_mode").ok()? == 1 { sim.hcu_real("style_fixed").ok()? } else { 0.5 };
+    let (plan, _) = hev_pcs::plan_cycle_verdict(data, &cycle, &options, None, &hev_pcs::HCU_OPTIONS).ok()?;
+    Some(PlannedFuel { fuel_kg: plan.fuel, final_soc: plan.final_soc, distance: cycle.distance() })
+}
+
+/// What a run's summary reports besides its [`Totals`].
+#[derive(Clone, Debug)]
+pub struct RunFacts {
+    /// Cycle or manoeuvre name.
+    pub label: String,
+    pub strategy: i32,
+    pub style: String,
+    /// Communication step [s].
+    pub step: f64,
+    pub fuel: FuelData,
+    /// Wall time of the run [s].
+    pub wall: f64,
+    /// The master's warnings about the run's set-up (listed after the FMUs').
+    pub warnings: Vec<String>,
+    /// The plan of a strategy-2 run over its own cycle.
+    pub planned: Option<PlannedFuel>,
+    /// Whether the run went to the end of its stimulus (within a step).
+    pub whole_cycle: bool,
+}
+
+/// The summary of a finished run, the one builder of `hevsim run`, `sweep`, `study` and
+/// Python: the totals' figures, the FMUs' warnings, then the master's, then the cycle
+/// warning ([`Summary::cycle_warning`]), and with a PCS plan its fuel (when the plan's
+/// final SOC is the HCU's over a whole cycle, to 1e-6: the HCU's output is interpolated
+/// within its PCS step).
+pub fn summarise(totals: &Totals, facts: RunFacts) -> Summary {
+    let mut summary =
+        Summary::new(&facts.label, facts.strategy, &facts.style, facts.step, totals, facts.fuel, facts.wall);
+    summary.warnings.extend(facts.warnings);
+    if let Some(w) = summary.cycle_warning() {
+        summary.warnings.push(w);
+    }
+    if let (Some(report), Some(plan)) = (summary.pcs_plan.as_mut(), facts.planned) {
+        if (!facts.whole_cycle || (plan.final_soc - report.soc_planned_at_end).abs() <= 1e-6) && plan.distance > 0.0 {
+            report.final_soc_planned = Some(plan.final_soc);
+            report.fuel_planned_kg = Some(plan.fuel_kg);
+            report.fuel_planned_l_per_100km = Some(plan.fuel_kg / facts.fuel.density * 1000.0 / (plan.distance / 1e5));
+        }
+    }
+    summary
+}
+
 /// Runs `case` on `fmus`. A data-file override writes the changed file to `data_file` (or
-/// to a temporary file removed afterwards); `trace` receives the results CSV (every
-/// `output_interval`) if given. Returns the summary.
+/// to a temporary file removed afterwards); `observers` watch the run (results rows every
+/// `output_interval` when one of them wants rows). Returns the summary ([`summarise`]).
 pub fn run_case(
     fmus: &Fmus,
     case: &Case,
     data_file: Option<&Path>,
-    trace: Option<&mut dyn Write>,
+    observers: &mut [&mut dyn Observer],
 ) -> Result<Summary, String> {
     let started = std::time::Instant::now();
     if !(case.step.is_finite() && case.step > 0.0) {
@@ -164,12 +234,15 @@ pub fn run_case(
         }
     };
     let mut settings = case.settings.clone();
+    // The cycle the HCU plans over when the case does not name one: then the master plans it too.
+    let mut plans_over = None;
     match &case.drive {
         CaseDrive::Manoeuvre(_) => settings.insert(0, Setting { name: "plant.driver_mode".into(), value: "1".into() }),
         CaseDrive::Cycle(path) => {
             if last_value(&settings, "strategy") == Some("2") && last_value(&settings, "pcs_cycle_file").is_none() {
                 let abs = std::path::absolute(path).map_err(|e| format!("{}: {e}", path.display()))?;
                 settings.push(Setting { name: "hcu.pcs_cycle_file".into(), value: abs.display().to_string() });
+                plans_over = Some(path.clone());
             }
         }
     }
@@ -186,22 +259,33 @@ pub fn run_case(
     let outcome = resolved.and_then(|(settings, data)| {
         let strategy = last_value(&settings, "strategy").and_then(|s| s.parse().ok()).unwrap_or(0);
         let style = case.style.clone().unwrap_or_else(|| style_label(&settings));
-        let stop = case.stop.unwrap_or(stimulus.duration()).min(stimulus.duration());
+        let duration = stimulus.duration();
+        let stop = case.stop.unwrap_or(duration).min(duration);
+        let rows = observers.iter().any(|o| o.wants_rows());
         let config = Config {
             step: case.step,
-            // Without a trace one row at the start and one at the end.
-            output_interval: if trace.is_some() { case.output_interval } else { stop.max(case.step) },
+            // Without rows wanted one interval over the whole run.
+            output_interval: if rows { case.output_interval } else { stop.max(case.step) },
             ..Config::new(Path::new(""), settings)
         };
         let config = Config { plant_fmu: fmus.plant.dir.clone(), hcu_fmu: fmus.hcu.dir.clone(), ..config };
         let first = stimulus.at(0.0);
         let mut sim = CoSimulation::new(config, stop, first)?;
-        let totals = match trace {
-            Some(mut out) => sim.run(stimulus.as_mut(), stop, &mut out, &mut |_| {})?,
-            None => sim.run(stimulus.as_mut(), stop, &mut std::io::sink(), &mut |_| {})?,
+        let planned = plans_over.and_then(|path| planned_fuel(&mut sim, &path, &data));
+        let mut summary = SummaryAccumulator::new();
+        sim.observe(stimulus.as_mut(), stop, &mut (&mut summary, Together(observers)), &mut |_| {})?;
+        let facts = RunFacts {
+            label,
+            strategy,
+            style,
+            step: case.step,
+            fuel: fuel_data(&data),
+            wall: started.elapsed().as_secs_f64(),
+            warnings: Vec::new(),
+            planned,
+            whole_cycle: (stop - duration).abs() < case.step,
         };
-        let wall = started.elapsed().as_secs_f64();
-        Ok(Summary::new(&label, strategy, &style, case.step, &totals, fuel_data(&data), wall))
+        Ok(summarise(&summary.into_totals(), facts))
     });
     if let Some(t) = temporary {
         let _ = std::fs::remove_file(t);

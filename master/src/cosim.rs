@@ -12,6 +12,7 @@ use hev_comfort::{WeightedMetrics, Weighting};
 use crate::connections::{self, Connection, Side};
 use crate::fmu::Instance;
 use crate::model_description::{ModelDescription, UnpackedFmu, VarType};
+use crate::observe::{self, CsvRecorder, Observer, Profile, Row, RunEnd, RunStart, StepSample, SummaryAccumulator};
 
 /// What the drive cycle (or a manoeuvre) prescribes at a time.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -225,6 +226,12 @@ impl Transfer {
         Ok(())
     }
 
+    /// Adds a Real probe of the source after those given to [`Transfer::new`].
+    fn add_probe_real(&mut self, vr: u32) {
+        self.get_real_vr.push(vr);
+        self.get_real.push(0.0);
+    }
+
     /// The probes read last (after the connected Reals).
     fn probes_real(&self) -> &[f64] {
         &self.get_real[self.real_links..]
@@ -308,15 +315,13 @@ impl OutputSet {
         src.get_boolean(&self.bool_vr, &mut self.boolean)
     }
 
-    fn write_row(&self, out: &mut impl Write) -> std::io::Result<()> {
-        for &(ty, i) in &self.order {
-            match ty {
-                VarType::Real => write!(out, ",{:?}", self.real[i])?,
-                VarType::Integer => write!(out, ",{}", self.int[i])?,
-                _ => write!(out, ",{}", self.boolean[i])?,
-            }
-        }
-        Ok(())
+    /// Appends the values read last to `row`, in the order of [`OutputSet::names`].
+    fn push_values(&self, row: &mut Vec<observe::Value>) {
+        row.extend(self.order.iter().map(|&(ty, i)| match ty {
+            VarType::Real => observe::Value::Real(self.real[i]),
+            VarType::Integer => observe::Value::Integer(self.int[i]),
+            _ => observe::Value::Boolean(self.boolean[i]),
+        }));
     }
 }
 
@@ -327,26 +332,31 @@ pub const STIMULUS_COLUMNS: [&str; 2] = ["v_cycle", "v_limit"];
 
 /// Value references the master reads every step for the summary, and those of the
 /// stimulus inputs.
-struct Probes {
-    plant_real: [u32; 7], // v_veh, p_bat, soc, fuel_mass, i_bat, a_seat_x, a_seat_z
+struct ProbeReferences {
+    plant_real: [u32; 7], // in the order of [`probes_of`]
     plant_distance: u32,
     hcu_ice_on: Option<u32>,
     plant_v_cycle: u32,
     plant_grade: u32,
     plant_pedals: [u32; 2],
     hcu_v_limit: u32,
-    /// `pcs_soc_plan`, probed only when the HCU runs strategy 2.
+    /// `pcs_soc_plan`, probed (the first HCU probe) only when the HCU runs strategy 2.
     hcu_pcs_soc_plan: Option<u32>,
 }
 
-/// Positions of the plant probes in [`Probes::plant_real`].
-const V_VEH: usize = 0;
-const P_BAT: usize = 1;
-const SOC: usize = 2;
-const FUEL_MASS: usize = 3;
-const I_BAT: usize = 4;
-const A_SEAT_X: usize = 5;
-const A_SEAT_Z: usize = 6;
+/// The plant's probes, named, from the values read in the order of
+/// [`ProbeReferences::plant_real`].
+fn probes_of(values: &[f64]) -> observe::Probes {
+    observe::Probes {
+        v_veh: values[0],
+        p_bat: values[1],
+        soc: values[2],
+        fuel_mass: values[3],
+        i_bat: values[4],
+        a_seat_x: values[5],
+        a_seat_z: values[6],
+    }
+}
 
 fn vr_of(md: &ModelDescription, name: &str) -> Result<u32, String> {
     md.variable(name)
@@ -364,8 +374,10 @@ pub struct CoSimulation {
     to_plant: Transfer,
     plant_out: OutputSet,
     hcu_out: OutputSet,
-    probes: Probes,
+    probes: ProbeReferences,
     config: Config,
+    /// The values of the last results row (reused).
+    row: Vec<observe::Value>,
     // Unpacked folders live as long as the instances.
     _plant_dir: UnpackedFmu,
     _hcu_dir: UnpackedFmu,
@@ -420,7 +432,7 @@ impl CoSimulation {
                 Side::Hcu => apply(&mut hcu, &hcu_md, name, &s.value)?,
             }
         }
-        let probes = Probes {
+        let probes = ProbeReferences {
             plant_real: [
                 vr_of(&plant_md, "v_veh")?,
                 vr_of(&plant_md, "p_bat")?,
@@ -445,6 +457,7 @@ impl CoSimulation {
             plant_out: OutputSet::new(&plant_md),
             hcu_out: OutputSet::new(&hcu_md),
             probes,
+            row: Vec::new(),
             plant,
             hcu,
             plant_md,
@@ -473,7 +486,11 @@ impl CoSimulation {
         if let (Some(strategy), Some(plan)) = (sim.hcu_md.variable("strategy"), sim.hcu_md.variable("pcs_soc_plan")) {
             let mut value = [0];
             sim.hcu.get_integer(&[strategy.value_reference], &mut value)?;
-            sim.probes.hcu_pcs_soc_plan = (value[0] == 2).then_some(plan.value_reference);
+            if value[0] == 2 {
+                // Read with the HCU's connected outputs, in the same `fmi2GetReal`.
+                sim.probes.hcu_pcs_soc_plan = Some(plan.value_reference);
+                sim.to_plant.add_probe_real(plan.value_reference);
+            }
         }
         Ok(sim)
     }
@@ -504,8 +521,8 @@ impl CoSimulation {
     }
 
     /// Runs the stimulus to its end (or `stop`), writing results every `output_interval`
-    /// to `results` (CSV) and returning the totals. `progress` is called now and then
-    /// with the fraction done.
+    /// to `results` (CSV, [`CsvRecorder`]) and returning the totals
+    /// ([`SummaryAccumulator`]). `progress` is called now and then with the fraction done.
     pub fn run(
         &mut self,
         stimulus: &mut dyn Stimulus,
@@ -513,46 +530,59 @@ impl CoSimulation {
         results: &mut impl Write,
         progress: &mut dyn FnMut(f64),
     ) -> Result<Totals, String> {
+        let mut csv = CsvRecorder::new(results);
+        let mut summary = SummaryAccumulator::new();
+        self.observe(stimulus, stop, &mut (&mut summary, &mut csv), progress)?;
+        Ok(summary.into_totals())
+    }
+
+    /// Runs the stimulus to its end (or `stop`) and terminates both FMUs, handing
+    /// `observer` the start, a results row every `output_interval` (read only if it
+    /// [wants rows](Observer::wants_rows)), every communication step's probes, and the
+    /// end. Several observers: a pair `(a, b)` (static calls) or
+    /// [`Together`](crate::observe::Together) (a slice). `progress` is called now and then
+    /// with the fraction done.
+    pub fn observe<O: Observer + ?Sized>(
+        &mut self,
+        stimulus: &mut dyn Stimulus,
+        stop: f64,
+        observer: &mut O,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<RunEnd, String> {
         let h = self.config.step;
         let n = (stop / h).round() as u64;
         let every = ((self.config.output_interval / h).round() as u64).max(1);
-        let io = |e: std::io::Error| format!("cannot write results: {e}");
-        write!(results, "time").map_err(io)?;
-        for name in self.output_names() {
-            write!(results, ",{name}").map_err(io)?;
-        }
-        writeln!(results).map_err(io)?;
-        let mut totals = Totals {
-            seat_x: WeightedMetrics::new(SEAT_X_WEIGHTING, 1.0 / h).ok(),
-            seat_z: WeightedMetrics::new(SEAT_Z_WEIGHTING, 1.0 / h).ok(),
-            ..Totals::default()
-        };
+        let rows = observer.wants_rows();
         // The outputs after initialisation: the first step's inputs and the initial probes.
         self.to_hcu.read(&mut self.plant)?;
         self.to_plant.read(&mut self.hcu)?;
-        let mut probe = [0.0; 7];
-        probe.copy_from_slice(self.to_hcu.probes_real());
-        totals.soc_initial = probe[SOC];
-        totals.soc_min = probe[SOC];
-        totals.soc_max = probe[SOC];
-        totals.quick_restart_p_bat_min = f64::INFINITY;
-        if let Some(v) = self.plant_md.variable("bat_energy_nominal") {
-            let mut e = [0.0];
-            self.plant.get_real(&[v.value_reference], &mut e)?;
-            totals.bat_energy_nominal = Some(e[0]);
-        }
-        let mut plan = self.probes.hcu_pcs_soc_plan.map(|vr| (vr, PlanDeviation::default()));
-        let mut ice_was_on = false;
-        let mut ice_stopped_at = f64::NEG_INFINITY;
+        let mut probes = probes_of(self.to_hcu.probes_real());
+        let bat_energy_nominal = match self.plant_md.variable("bat_energy_nominal") {
+            Some(v) => {
+                let mut e = [0.0];
+                self.plant.get_real(&[v.value_reference], &mut e)?;
+                Some(e[0])
+            }
+            None => None,
+        };
+        let columns = self.output_names();
+        let pcs = self.probes.hcu_pcs_soc_plan.is_some();
+        let start = RunStart { columns: &columns, step: h, probes, bat_energy_nominal, pcs };
+        observer.start(&start)?;
+        let ice_on = self.probes.hcu_ice_on.is_some();
         let mut drive = stimulus.at(0.0);
         let report_every = (n / 200).max(1);
         let profile = self.config.profile;
+        let mut time = Profile::default();
         let now = || profile.then(std::time::Instant::now);
         let since = |a: Option<std::time::Instant>| a.map_or(0.0, |a| a.elapsed().as_secs_f64());
+        let mut steps = 0;
         for k in 0..=n {
             let t = k as f64 * h;
-            if k % every == 0 {
-                self.record(t, drive, results).map_err(io)?;
+            if rows && k % every == 0 {
+                self.read_row(drive)?;
+                let row = Row { time: t, values: &self.row };
+                observer.row(&row)?;
             }
             if k == n {
                 break;
@@ -571,110 +601,58 @@ impl CoSimulation {
             }
             let c = now();
             self.plant.do_step(t, h)?;
-            totals.time_plant += since(c);
+            time.plant += since(c);
             self.to_hcu.read(&mut self.plant)?;
             if self.config.order == Order::GaussSeidel {
                 self.to_hcu.write(&mut self.hcu)?;
             }
             let c = now();
             self.hcu.do_step(t, h)?;
-            totals.time_hcu += since(c);
+            time.hcu += since(c);
             self.to_plant.read(&mut self.hcu)?;
-            // Summary probes at the end of the step.
-            probe.copy_from_slice(self.to_hcu.probes_real());
-            // The stimulus at the next communication point: compared with the plant's new
-            // state now, fed to the FMUs in the next step.
+            // The probes at the end of the step, and the stimulus at the next communication
+            // point: compared with the plant's new state now, fed to the FMUs in the next step.
+            probes = probes_of(self.to_hcu.probes_real());
             let next = stimulus.at((k + 1) as f64 * h);
-            let err = next.v_cycle - probe[V_VEH];
-            totals.speed_error_sq_integral += err * err * h;
-            if err.abs() > totals.speed_error_max {
-                totals.speed_error_max = err.abs();
-                totals.speed_error_max_time = t + h;
-            }
-            let excess = err.abs() - speed_tolerance((next.v_cycle - drive.v_cycle) / h);
-            if excess > 0.0 {
-                totals.time_outside_speed_band += h;
-            }
-            if excess > totals.speed_band_excess_max {
-                totals.speed_band_excess_max = excess;
-                totals.speed_band_excess_time = t + h;
-            }
-            totals.distance_cycle += 0.5 * (drive.v_cycle + next.v_cycle) * h;
+            let sample = StepSample {
+                t,
+                step: h,
+                v_cycle: drive.v_cycle,
+                v_cycle_next: next.v_cycle,
+                probes,
+                ice_on: self.to_plant.get_bool.last().filter(|_| ice_on).map(|&on| on != 0),
+                soc_planned: self.to_plant.probes_real().first().filter(|_| pcs).copied(),
+            };
+            observer.step(&sample);
             drive = next;
-            let p_bat = probe[P_BAT];
-            if p_bat > 0.0 {
-                totals.energy_bat_out += p_bat * h;
-            } else {
-                totals.energy_bat_in -= p_bat * h;
-            }
-            totals.p_bat_max = totals.p_bat_max.max(p_bat);
-            totals.p_bat_min = totals.p_bat_min.min(p_bat);
-            totals.i_bat_max = totals.i_bat_max.max(probe[I_BAT]);
-            totals.i_bat_min = totals.i_bat_min.min(probe[I_BAT]);
-            totals.soc_min = totals.soc_min.min(probe[SOC]);
-            totals.soc_max = totals.soc_max.max(probe[SOC]);
-            if let Some(seat) = totals.seat_x.as_mut() {
-                seat.push(probe[A_SEAT_X]);
-            }
-            if let Some(seat) = totals.seat_z.as_mut() {
-                seat.push(probe[A_SEAT_Z]);
-            }
-            if let Some((vr, deviation)) = plan.as_mut() {
-                let mut planned = [0.0];
-                self.hcu.get_real(&[*vr], &mut planned)?;
-                deviation.soc_planned_at_end = planned[0];
-                if (probe[SOC] - planned[0]).abs() > deviation.deviation_max {
-                    deviation.deviation_max = (probe[SOC] - planned[0]).abs();
-                    deviation.deviation_max_time = t + h;
-                }
-            }
-            if let Some(&on) = self.to_plant.get_bool.last().filter(|_| self.probes.hcu_ice_on.is_some()) {
-                let on = on != 0;
-                if on && !ice_was_on {
-                    totals.ice_starts += 1;
-                    if t + h - ice_stopped_at < 2.0 {
-                        totals.ice_quick_restarts += 1;
-                        totals.quick_restart_p_bat_min = totals.quick_restart_p_bat_min.min(p_bat);
-                    }
-                }
-                if !on && ice_was_on {
-                    ice_stopped_at = t + h;
-                }
-                if on {
-                    totals.ice_on_time += h;
-                }
-                ice_was_on = on;
-            }
-            totals.steps += 1;
-            totals.time_exchange += since(started);
+            steps += 1;
+            time.exchange += since(started);
         }
         progress(1.0);
-        totals.duration = n as f64 * h;
         if profile {
             // The loop's time less the FMUs' steps.
-            totals.time_exchange -= totals.time_plant + totals.time_hcu;
+            time.exchange -= time.plant + time.hcu;
         }
-        totals.soc_final = probe[SOC];
-        totals.fuel_mass = probe[FUEL_MASS];
         let mut d = [0.0];
         self.plant.get_real(&[self.probes.plant_distance], &mut d)?;
-        totals.distance = d[0];
-        totals.pcs_plan = plan.map(|(_, deviation)| deviation);
         self.plant.terminate()?;
         self.hcu.terminate()?;
-        totals.warnings = self.warnings();
-        Ok(totals)
+        let end =
+            RunEnd { duration: n as f64 * h, steps, probes, distance: d[0], profile: time, warnings: self.warnings() };
+        observer.finish(&end)?;
+        Ok(end)
     }
 
-    fn record(&mut self, t: f64, drive: Drive, out: &mut impl Write) -> std::io::Result<()> {
-        let read = self.plant_out.read(&mut self.plant).and_then(|_| self.hcu_out.read(&mut self.hcu));
-        if let Err(e) = read {
-            return Err(std::io::Error::other(e));
-        }
-        write!(out, "{t:?}")?;
-        self.plant_out.write_row(out)?;
-        self.hcu_out.write_row(out)?;
-        writeln!(out, ",{:?},{:?}", drive.v_cycle.max(0.0), drive.v_limit.max(0.0))
+    /// Reads every output of both FMUs into the row buffer, then the stimulus columns.
+    fn read_row(&mut self, drive: Drive) -> Result<(), String> {
+        self.plant_out.read(&mut self.plant)?;
+        self.hcu_out.read(&mut self.hcu)?;
+        self.row.clear();
+        self.plant_out.push_values(&mut self.row);
+        self.hcu_out.push_values(&mut self.row);
+        self.row.push(observe::Value::Real(drive.v_cycle.max(0.0)));
+        self.row.push(observe::Value::Real(drive.v_limit.max(0.0)));
+        Ok(())
     }
 
     /// A Real variable of the plant (any causality), e.g. a parameter after initialisation.

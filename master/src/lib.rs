@@ -7,6 +7,8 @@
 //! - [`fmi3`]: the same for FMI 3.0; [`fmu`]: an instance of either, chosen by `fmiVersion`;
 //! - [`connections`]: the connection list as data, validated against both descriptions;
 //! - [`cosim`]: initialisation exchange and the Jacobi / Gauss–Seidel stepping loop;
+//! - [`observe`]: what a run hands out (results rows, step probes): the CSV recorder, the
+//!   summary accumulator, the trace collector;
 //! - [`manoeuvre`]: the thesis's open-loop manoeuvres;
 //! - [`summary`]: `summary.json` and the printed table;
 //! - [`study`]: `hevsim study`, the thesis's result chapter as figures and a report;
@@ -25,6 +27,7 @@ pub mod fmi3;
 pub mod fmu;
 pub mod manoeuvre;
 pub mod model_description;
+pub mod observe;
 pub mod plot;
 pub mod ssp;
 pub mod study;

@@ -10,7 +10,6 @@ use clap::{Parser, Subcommand, ValueEnum};
 use hevsim::cosim::{CoSimulation, Config, Order, Setting, Stimulus};
 use hevsim::cycle::CycleStimulus;
 use hevsim::manoeuvre::Manoeuvre;
-use hevsim::summary::Summary;
 
 #[derive(Parser)]
 #[command(name = "hevsim", version, about = "Co-simulation of the HEV plant and controller FMUs (FMI 2.0)")]
@@ -587,7 +586,7 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
     };
     let pcs_file_set = run_settings_name_set(args, "pcs_cycle_file");
     let planned = match (args.strategy, cycle_path.as_deref()) {
-        (2, Some(path)) if !pcs_file_set => planned_fuel(&mut sim, path, &vehicle_data),
+        (2, Some(path)) if !pcs_file_set => hevsim::case::planned_fuel(&mut sim, path, &vehicle_data),
         _ => None,
     };
     let totals = sim.run(stimulus.as_mut(), stop, &mut results, &mut progress)?;
@@ -606,26 +605,21 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
         }
         None => style,
     };
-    let fuel = hevsim::case::fuel_data(&vehicle_data);
-    let mut summary = Summary::new(&label, strategy, &style, args.step, &totals, fuel, wall);
-    for w in &summary.warnings {
-        eprintln!("hevsim: warning: {w}");
-    }
-    if let Some(w) = summary.cycle_warning() {
+    let printed = warnings.clone();
+    let facts = hevsim::case::RunFacts {
+        label,
+        strategy,
+        style,
+        step: args.step,
+        fuel: hevsim::case::fuel_data(&vehicle_data),
+        wall,
+        warnings,
+        planned,
+        whole_cycle: (stop - stimulus.duration()).abs() < args.step,
+    };
+    let summary = hevsim::case::summarise(&totals, facts);
+    for w in summary.warnings.iter().filter(|w| !printed.contains(w)) {
         eprintln!("hevsim: warning: {}", w.trim_start_matches("hevsim: "));
-        warnings.push(w);
-    }
-    summary.warnings.extend(warnings);
-    if let (Some(report), Some((fuel_kg, final_soc, distance))) = (summary.pcs_plan.as_mut(), planned) {
-        // The master's plan is the HCU's: over the whole cycle both end at the same SOC (to
-        // within the plan's change in the last communication step: the HCU's output is
-        // interpolated within its PCS step).
-        let whole_cycle = (stop - stimulus.duration()).abs() < args.step;
-        if (!whole_cycle || (final_soc - report.soc_planned_at_end).abs() <= 1e-6) && distance > 0.0 {
-            report.final_soc_planned = Some(final_soc);
-            report.fuel_planned_kg = Some(fuel_kg);
-            report.fuel_planned_l_per_100km = Some(fuel_kg / fuel.density * 1000.0 / (distance / 1e5));
-        }
     }
     let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
     let summary_path = out.join("summary.json");
@@ -687,22 +681,4 @@ fn style_name(style: Style) -> &'static str {
 /// Whether `--set` names a variable ending in `name`.
 fn run_settings_name_set(args: &RunArgs, name: &str) -> bool {
     args.set.iter().any(|s| s.split('=').next().is_some_and(|n| n.trim().ends_with(name)))
-}
-
-/// The fuel [kg], final SOC and cycle distance [m] of the PCS plan the HCU follows: the same plan (`hev_pcs::plan_cycle_verdict`)
-/// from the HCU's PCS parameters and the plant's initial SOC, read back from the FMUs after
-/// initialisation; `None` when they cannot be read or the plan fails (the HCU reports why).
-fn planned_fuel(
-    sim: &mut CoSimulation,
-    cycle: &std::path::Path,
-    data: &hev_data::VehicleData,
-) -> Option<(f64, f64, f64)> {
-    let cycle = hev_cycle::Cycle::from_csv_file(cycle).ok()?;
-    let mut options = hev_pcs::PlanOptions::new(sim.plant_real("soc").ok()?);
-    options.grid = usize::try_from(sim.hcu_integer("pcs_soc_grid").ok()?).ok();
-    options.soc_final = Some(sim.hcu_real("pcs_soc_final").ok()?);
-    options.dt = Some(sim.hcu_real("pcs_dt").ok()?);
-    options.style = if sim.hcu_integer("style_mode").ok()? == 1 { sim.hcu_real("style_fixed").ok()? } else { 0.5 };
-    let (plan, _) = hev_pcs::plan_cycle_verdict(data, &cycle, &options, None, &hev_pcs::HCU_OPTIONS).ok()?;
-    Some((plan.fuel, plan.final_soc, cycle.distance()))
 }

@@ -18,7 +18,6 @@
 //! parallel threads. The report reads every outcome (fuel, SOC, ICE starts …) from the
 //! runs; nothing is assumed about what a strategy does.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -27,6 +26,7 @@ use hev_cycle::Cycle;
 
 use crate::case::{run_case, Case, CaseDrive, Fmus};
 use crate::cosim::Setting;
+use crate::observe::TraceCollector;
 use crate::plot::{Figure, Panel, Series};
 use crate::summary::{FuelData, Summary};
 
@@ -165,92 +165,22 @@ pub struct Trace {
 const TRACE_COLUMNS: [&str; 10] =
     ["time", "v_veh", "pedal_acc", "w_ice", "w_em", "t_em", "fuel_mass", "ice_on", "soc", "p_bat"];
 
-/// A `Write` sink that takes the master's CSV rows and keeps only the trace columns.
-struct ColumnSink {
-    /// Per trace column, its index in the results rows (from the header line).
-    index: Vec<usize>,
-    columns: Vec<Vec<f64>>,
-    partial: Vec<u8>,
-    header_seen: bool,
-    error: Option<String>,
-}
-
-impl ColumnSink {
-    fn new() -> Self {
-        ColumnSink {
-            columns: vec![Vec::new(); TRACE_COLUMNS.len()],
-            index: Vec::new(),
-            partial: Vec::new(),
-            header_seen: false,
-            error: None,
-        }
-    }
-
-    fn line(&mut self, line: &str) {
-        if !self.header_seen {
-            self.header_seen = true;
-            let all: Vec<&str> = line.split(',').collect();
-            for c in TRACE_COLUMNS {
-                match all.iter().position(|n| *n == c) {
-                    Some(i) => self.index.push(i),
-                    None => {
-                        self.error.get_or_insert_with(|| format!("the FMUs have no output '{c}'"));
-                        self.index.push(usize::MAX);
-                    }
-                }
-            }
-            return;
-        }
-        let fields: Vec<&str> = line.split(',').collect();
-        for (k, &i) in self.index.iter().enumerate() {
-            match fields.get(i).and_then(|f| f.trim().parse::<f64>().ok()) {
-                Some(v) => self.columns[k].push(v),
-                None => {
-                    self.error.get_or_insert_with(|| format!("unreadable results row: {line}"));
-                    self.columns[k].push(f64::NAN);
-                }
-            }
-        }
-    }
-
-    fn trace(self, density: f64) -> Result<Trace, String> {
-        if let Some(e) = self.error {
-            return Err(e);
-        }
-        let c = self.columns;
-        let p_em = c[4].iter().zip(&c[5]).map(|(w, t)| w * t).collect();
-        let fuel_l = c[6].iter().map(|m| m / density * 1000.0).collect();
-        Ok(Trace {
-            time: c[0].clone(),
-            v: c[1].clone(),
-            pedal: c[2].clone(),
-            w_ice: c[3].clone(),
-            w_em: c[4].clone(),
-            p_em,
-            fuel_l,
-            ice_on: c[7].clone(),
-            soc: c[8].clone(),
-            p_bat: c[9].clone(),
-        })
-    }
-}
-
-impl Write for ColumnSink {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        for &b in buf {
-            if b == b'\n' {
-                let line = String::from_utf8_lossy(&self.partial).into_owned();
-                self.partial.clear();
-                self.line(&line);
-            } else {
-                self.partial.push(b);
-            }
-        }
-        Ok(buf.len())
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
+/// A [`Trace`] from the [`TRACE_COLUMNS`] a [`TraceCollector`] kept; `density` [kg/m³].
+fn trace_of(columns: Vec<Vec<f64>>, density: f64) -> Trace {
+    let c = columns;
+    let p_em = c[4].iter().zip(&c[5]).map(|(w, t)| w * t).collect();
+    let fuel_l = c[6].iter().map(|m| m / density * 1000.0).collect();
+    Trace {
+        time: c[0].clone(),
+        v: c[1].clone(),
+        pedal: c[2].clone(),
+        w_ice: c[3].clone(),
+        w_em: c[4].clone(),
+        p_em,
+        fuel_l,
+        ice_on: c[7].clone(),
+        soc: c[8].clone(),
+        p_bat: c[9].clone(),
     }
 }
 
@@ -323,9 +253,9 @@ fn run_job(job: &Job, options: &StudyOptions, fmus: &Fmus, fuel: FuelData) -> Re
         output_interval: job.output_interval,
         style: Some(job.layout.style.map_or_else(|| "auto".to_owned(), |s| s.to_string())),
     };
-    let mut sink = ColumnSink::new();
-    let summary = run_case(fmus, &case, None, Some(&mut sink)).map_err(|e| format!("run {}: {e}", job.name))?;
-    let trace = sink.trace(fuel.density).map_err(|e| format!("run {}: {e}", job.name))?;
+    let mut columns = TraceCollector::new(&TRACE_COLUMNS);
+    let summary = run_case(fmus, &case, None, &mut [&mut columns]).map_err(|e| format!("run {}: {e}", job.name))?;
+    let trace = trace_of(columns.into_columns(), fuel.density);
     Ok(RunResult { name: job.name.clone(), trace, summary })
 }
 

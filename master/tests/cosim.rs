@@ -113,3 +113,43 @@ fn summary_carries_seat_comfort_metrics_from_every_step() {
     let coarse = hevsim::summary::Summary::new("wltc", 0, "auto", 1e-2, &t, fuel, 1.0);
     assert!(coarse.seat_x_wd.is_none() && coarse.seat_z_wk.is_none());
 }
+
+/// The observers see one run: the trace collector keeps exactly the numbers the CSV
+/// recorder writes (the text parses back to the same bits), and a run observed by the
+/// summary alone (no results rows read) books the same totals as one that writes CSV.
+#[test]
+fn observers_see_the_same_run_and_the_summary_needs_no_rows() {
+    use hevsim::observe::{CsvRecorder, SummaryAccumulator, TraceCollector};
+    let stop = 3.0;
+    let (csv, with_rows) = run(Order::Jacobi, stop);
+    let mut cycle = wltc();
+    let mut sim = CoSimulation::new(config(Order::Jacobi), stop, cycle.at(0.0)).unwrap();
+    let mut recorder = CsvRecorder::new(Vec::new());
+    let mut trace = TraceCollector::new(&["time", "soc", "ice_on", "v_cycle"]);
+    let mut summary = SummaryAccumulator::new();
+    let end = sim.observe(&mut cycle, stop, &mut (&mut summary, (&mut recorder, &mut trace)), &mut |_| {}).unwrap();
+    assert_eq!(String::from_utf8(recorder.into_inner()).unwrap(), csv, "the same CSV as CoSimulation::run");
+    assert_eq!(summary.into_totals(), with_rows);
+    assert_eq!(end.steps, 3000);
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|f| f.parse().unwrap()).collect()).collect();
+    let columns = trace.into_columns();
+    for (k, name) in ["time", "soc", "ice_on", "v_cycle"].iter().enumerate() {
+        let i = header.iter().position(|h| h == name).unwrap();
+        let parsed: Vec<u64> = rows.iter().map(|r| r[i].to_bits()).collect();
+        let kept: Vec<u64> = columns[k].iter().map(|x| x.to_bits()).collect();
+        assert_eq!(kept, parsed, "{name}");
+    }
+    // The summary alone: no results rows read, the same totals bit for bit.
+    let mut cycle = wltc();
+    let mut sim = CoSimulation::new(config(Order::Jacobi), stop, cycle.at(0.0)).unwrap();
+    let mut alone = SummaryAccumulator::new();
+    sim.observe(&mut cycle, stop, &mut alone, &mut |_| {}).unwrap();
+    assert_eq!(alone.into_totals(), with_rows);
+    // A column the FMUs do not output stops the run at its start, by name.
+    let mut cycle = wltc();
+    let mut sim = CoSimulation::new(config(Order::Jacobi), stop, cycle.at(0.0)).unwrap();
+    let e = sim.observe(&mut cycle, stop, &mut TraceCollector::new(&["no_such_output"]), &mut |_| {}).unwrap_err();
+    assert!(e.contains("no output 'no_such_output'"), "{e}");
+}

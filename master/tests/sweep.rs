@@ -97,9 +97,7 @@ fn assert_row_equals_single_run(row: &BTreeMap<String, String>, args: &[&str], o
     assert!(fields.iter().all(|(k, _)| k.split('.').try_fold(&parsed, |v, k| v.get(k)).is_some()));
     let mut compared = 0;
     for (name, text) in fields {
-        // `warnings` (#19): `hevsim run` lists the FMUs' warnings, the sweep's case runner does
-        // not collect them yet (#15 open), so that one field is not compared.
-        if name.starts_with("wall_time") || name == "warnings" {
+        if name.starts_with("wall_time") {
             continue;
         }
         let column = if row.contains_key(&format!("summary.{name}")) { format!("summary.{name}") } else { name };

@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
 
 use hevsim::case::{run_case, Case, CaseDrive, Fmus};
+use hevsim::observe::CsvRecorder;
 use hevsim::cosim::Setting;
 use hevsim::sweep::table::{self, Table};
 use hevsim::sweep::{Design, SweepOptions};
@@ -104,8 +105,9 @@ fn run(
             style: Some(style),
         };
         let fmus = fmus(&fmu_dir)?;
-        let mut results = Vec::new();
-        let summary = run_case(&fmus, &case, None, Some(&mut results))?;
+        let mut results = CsvRecorder::new(Vec::new());
+        let summary = run_case(&fmus, &case, None, &mut [&mut results])?;
+        let results = results.into_inner();
         let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
         let csv = String::from_utf8(results).map_err(|e| format!("results: {e}"))?;
         Ok((json + "\n", csv))
@@ -167,7 +169,7 @@ fn design_case(
         let (_, summary_columns) = hevsim::sweep::header(&d)?;
         let outcome = d.case(index).and_then(|case| {
             // A data-file factor writes the case's file, as the sweep does, into a temporary folder.
-            run_case(&*fmus(&fmu_dir)?, &case, None, None)
+            run_case(&*fmus(&fmu_dir)?, &case, None, &mut [])
         });
         table::row(index, factors, &outcome, &summary_columns)
     })

@@ -19,6 +19,7 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 
 use crate::case::{run_case, Fmus};
+use crate::observe::CsvRecorder;
 pub use design::Design;
 use table::{RowWriter, Table, LEAD};
 
@@ -229,7 +230,7 @@ pub fn run_sweep(design_path: &Path, options: &SweepOptions) -> Result<SweepRepo
                     let path = out.join("traces").join(format!("case-{i:05}.csv"));
                     let file = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
                     let mut w = std::io::BufWriter::new(file);
-                    let s = run_case(&fmus, &case, data_file.as_deref(), Some(&mut w));
+                    let s = run_case(&fmus, &case, data_file.as_deref(), &mut [&mut CsvRecorder::new(&mut w)]);
                     let flushed = std::io::Write::flush(&mut w).map_err(|e| format!("{}: {e}", path.display()));
                     if s.is_err() {
                         // No trace of a case that did not run through.
@@ -240,7 +241,7 @@ pub fn run_sweep(design_path: &Path, options: &SweepOptions) -> Result<SweepRepo
                     flushed?;
                     Ok(s)
                 } else {
-                    run_case(&fmus, &case, data_file.as_deref(), None)
+                    run_case(&fmus, &case, data_file.as_deref(), &mut [])
                 }
             });
             progress.finished(i, &outcome);

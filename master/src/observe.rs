@@ -1,0 +1,437 @@
+//! What a run hands out as it goes, apart from the stepping: [`CoSimulation::observe`]
+//! calls every [`Observer`] once at the start, at every results row (every output
+//! interval) and after every communication step, and once at the end. Three observers:
+//!
+//! - [`CsvRecorder`]: the results rows as CSV (`results.csv`);
+//! - [`SummaryAccumulator`]: the per-step statistics of the summary ([`Totals`]);
+//! - [`TraceCollector`]: chosen columns kept in memory (figures), no text in between.
+//!
+//! A run without a recorder or collector reads no results rows at all.
+//!
+//! [`CoSimulation::observe`]: crate::cosim::CoSimulation::observe
+
+use std::io::Write;
+
+use hev_comfort::WeightedMetrics;
+
+use crate::cosim::{speed_tolerance, PlanDeviation, Totals, SEAT_X_WEIGHTING, SEAT_Z_WEIGHTING};
+
+/// One value of a results row, in its FMI type.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    /// An FMI Boolean as C int (1 / 0).
+    Boolean(i32),
+}
+
+impl Value {
+    /// The value as a number (a Boolean as 1 / 0).
+    pub fn as_f64(self) -> f64 {
+        match self {
+            Value::Real(x) => x,
+            Value::Integer(i) | Value::Boolean(i) => f64::from(i),
+        }
+    }
+}
+
+/// A results row: the time and, per column after `time`
+/// ([`crate::cosim::CoSimulation::output_names`]), its value.
+#[derive(Clone, Copy, Debug)]
+pub struct Row<'a> {
+    pub time: f64,
+    pub values: &'a [Value],
+}
+
+/// The signals the master probes every step (named, read in the batched exchange).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Probes {
+    /// Vehicle speed [m/s].
+    pub v_veh: f64,
+    /// Battery terminal power [W] (> 0: discharging).
+    pub p_bat: f64,
+    pub soc: f64,
+    /// Fuel used [kg].
+    pub fuel_mass: f64,
+    /// Battery current [A].
+    pub i_bat: f64,
+    /// Seat accelerations, x and z [m/s²].
+    pub a_seat_x: f64,
+    pub a_seat_z: f64,
+}
+
+/// What an observer learns before the first step.
+#[derive(Clone, Copy, Debug)]
+pub struct RunStart<'a> {
+    /// Names of the results columns after `time`.
+    pub columns: &'a [String],
+    /// Communication step [s].
+    pub step: f64,
+    /// The probes after initialisation.
+    pub probes: Probes,
+    /// The plant's `bat_energy_nominal` [J], if it has one.
+    pub bat_energy_nominal: Option<f64>,
+    /// Whether the HCU follows a PCS plan (strategy 2; [`StepSample::soc_planned`] given).
+    pub pcs: bool,
+}
+
+/// One communication step from `t` to `t + step`, as seen at its end.
+#[derive(Clone, Copy, Debug)]
+pub struct StepSample {
+    /// Start of the step [s].
+    pub t: f64,
+    /// Communication step [s].
+    pub step: f64,
+    /// The cycle's speed at `t` (fed during the step) and at `t + step` [m/s].
+    pub v_cycle: f64,
+    pub v_cycle_next: f64,
+    /// The probes at `t + step`.
+    pub probes: Probes,
+    /// The HCU's `ice_on` at `t + step` (`None`: the HCU has no such output).
+    pub ice_on: Option<bool>,
+    /// The HCU's `pcs_soc_plan` at `t + step` (strategy 2 only).
+    pub soc_planned: Option<f64>,
+}
+
+/// Wall time of the run's parts [s] (with [`crate::cosim::Config::profile`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Profile {
+    pub plant: f64,
+    pub hcu: f64,
+    /// The loop's time less the FMUs' steps.
+    pub exchange: f64,
+}
+
+/// What an observer learns after the last step (both FMUs terminated).
+#[derive(Clone, Debug)]
+pub struct RunEnd {
+    /// Simulated time [s].
+    pub duration: f64,
+    pub steps: u64,
+    /// The probes after the last step.
+    pub probes: Probes,
+    /// The plant's `distance` at the end [m].
+    pub distance: f64,
+    pub profile: Profile,
+    /// The distinct warnings both FMUs logged, prefixed with the instance name.
+    pub warnings: Vec<String>,
+}
+
+/// Something that watches a run.
+pub trait Observer {
+    /// Whether [`Observer::row`] is wanted (the results rows are read only if one is).
+    fn wants_rows(&self) -> bool {
+        false
+    }
+    /// Before the first row and step.
+    fn start(&mut self, start: &RunStart) -> Result<(), String> {
+        let _ = start;
+        Ok(())
+    }
+    /// A results row, every output interval from the start to the end.
+    fn row(&mut self, row: &Row) -> Result<(), String> {
+        let _ = row;
+        Ok(())
+    }
+    /// After every communication step.
+    fn step(&mut self, sample: &StepSample) {
+        let _ = sample;
+    }
+    /// After the last step.
+    fn finish(&mut self, end: &RunEnd) -> Result<(), String> {
+        let _ = end;
+        Ok(())
+    }
+}
+
+/// The results rows as CSV: a header `time,<columns>` and one line per row, Reals in their
+/// shortest round-trip form (`{:?}`: the text parses back to the same bits), Integers and
+/// Booleans as integers.
+pub struct CsvRecorder<W: Write> {
+    out: W,
+}
+
+impl<W: Write> CsvRecorder<W> {
+    pub fn new(out: W) -> Self {
+        CsvRecorder { out }
+    }
+
+    /// The writer back.
+    pub fn into_inner(self) -> W {
+        self.out
+    }
+}
+
+fn io(e: std::io::Error) -> String {
+    format!("cannot write results: {e}")
+}
+
+impl<W: Write> Observer for CsvRecorder<W> {
+    fn wants_rows(&self) -> bool {
+        true
+    }
+
+    fn start(&mut self, start: &RunStart) -> Result<(), String> {
+        write!(self.out, "time").map_err(io)?;
+        for name in start.columns {
+            write!(self.out, ",{name}").map_err(io)?;
+        }
+        writeln!(self.out).map_err(io)
+    }
+
+    fn row(&mut self, row: &Row) -> Result<(), String> {
+        write!(self.out, "{:?}", row.time).map_err(io)?;
+        for v in row.values {
+            match v {
+                Value::Real(x) => write!(self.out, ",{x:?}"),
+                Value::Integer(i) | Value::Boolean(i) => write!(self.out, ",{i}"),
+            }
+            .map_err(io)?;
+        }
+        writeln!(self.out).map_err(io)
+    }
+}
+
+/// Chosen columns of the results rows kept as numbers (`time` names the row's time).
+pub struct TraceCollector {
+    names: Vec<String>,
+    /// Per kept column, its index in the row values (`None`: the time).
+    index: Vec<Option<usize>>,
+    columns: Vec<Vec<f64>>,
+}
+
+impl TraceCollector {
+    /// A collector of the columns `names`; a name the FMUs do not output fails the run's
+    /// start.
+    pub fn new(names: &[&str]) -> Self {
+        TraceCollector {
+            names: names.iter().map(|n| (*n).to_owned()).collect(),
+            index: Vec::new(),
+            columns: vec![Vec::new(); names.len()],
+        }
+    }
+
+    /// The kept columns, in the order of the names given to [`TraceCollector::new`].
+    pub fn into_columns(self) -> Vec<Vec<f64>> {
+        self.columns
+    }
+}
+
+impl Observer for TraceCollector {
+    fn wants_rows(&self) -> bool {
+        true
+    }
+
+    fn start(&mut self, start: &RunStart) -> Result<(), String> {
+        self.index.clear();
+        for name in &self.names {
+            if name == "time" {
+                self.index.push(None);
+            } else {
+                let i = start.columns.iter().position(|c| c == name);
+                self.index.push(Some(i.ok_or_else(|| format!("the FMUs have no output '{name}'"))?));
+            }
+        }
+        Ok(())
+    }
+
+    fn row(&mut self, row: &Row) -> Result<(), String> {
+        for (column, index) in self.columns.iter_mut().zip(&self.index) {
+            column.push(index.map_or(row.time, |i| row.values[i].as_f64()));
+        }
+        Ok(())
+    }
+}
+
+/// The summary's statistics, accumulated step by step ([`Totals`]).
+#[derive(Default)]
+pub struct SummaryAccumulator {
+    totals: Totals,
+    plan: Option<PlanDeviation>,
+    ice_was_on: bool,
+    ice_stopped_at: f64,
+}
+
+impl SummaryAccumulator {
+    pub fn new() -> Self {
+        SummaryAccumulator::default()
+    }
+
+    /// The totals of the finished run.
+    pub fn into_totals(self) -> Totals {
+        self.totals
+    }
+}
+
+impl Observer for SummaryAccumulator {
+    fn start(&mut self, start: &RunStart) -> Result<(), String> {
+        let soc = start.probes.soc;
+        self.totals = Totals {
+            seat_x: WeightedMetrics::new(SEAT_X_WEIGHTING, 1.0 / start.step).ok(),
+            seat_z: WeightedMetrics::new(SEAT_Z_WEIGHTING, 1.0 / start.step).ok(),
+            soc_initial: soc,
+            soc_min: soc,
+            soc_max: soc,
+            quick_restart_p_bat_min: f64::INFINITY,
+            bat_energy_nominal: start.bat_energy_nominal,
+            ..Totals::default()
+        };
+        self.plan = start.pcs.then(PlanDeviation::default);
+        self.ice_was_on = false;
+        self.ice_stopped_at = f64::NEG_INFINITY;
+        Ok(())
+    }
+
+    fn step(&mut self, s: &StepSample) {
+        let (t, h, p) = (s.t, s.step, &s.probes);
+        let totals = &mut self.totals;
+        // The speed error against the cycle at the step's end, and the GTR 15 band at the
+        // cycle's slope over the step.
+        let err = s.v_cycle_next - p.v_veh;
+        totals.speed_error_sq_integral += err * err * h;
+        if err.abs() > totals.speed_error_max {
+            totals.speed_error_max = err.abs();
+            totals.speed_error_max_time = t + h;
+        }
+        let excess = err.abs() - speed_tolerance((s.v_cycle_next - s.v_cycle) / h);
+        if excess > 0.0 {
+            totals.time_outside_speed_band += h;
+        }
+        if excess > totals.speed_band_excess_max {
+            totals.speed_band_excess_max = excess;
+            totals.speed_band_excess_time = t + h;
+        }
+        totals.distance_cycle += 0.5 * (s.v_cycle + s.v_cycle_next) * h;
+        if p.p_bat > 0.0 {
+            totals.energy_bat_out += p.p_bat * h;
+        } else {
+            totals.energy_bat_in -= p.p_bat * h;
+        }
+        totals.p_bat_max = totals.p_bat_max.max(p.p_bat);
+        totals.p_bat_min = totals.p_bat_min.min(p.p_bat);
+        totals.i_bat_max = totals.i_bat_max.max(p.i_bat);
+        totals.i_bat_min = totals.i_bat_min.min(p.i_bat);
+        totals.soc_min = totals.soc_min.min(p.soc);
+        totals.soc_max = totals.soc_max.max(p.soc);
+        if let Some(seat) = totals.seat_x.as_mut() {
+            seat.push(p.a_seat_x);
+        }
+        if let Some(seat) = totals.seat_z.as_mut() {
+            seat.push(p.a_seat_z);
+        }
+        if let (Some(deviation), Some(planned)) = (self.plan.as_mut(), s.soc_planned) {
+            deviation.soc_planned_at_end = planned;
+            if (p.soc - planned).abs() > deviation.deviation_max {
+                deviation.deviation_max = (p.soc - planned).abs();
+                deviation.deviation_max_time = t + h;
+            }
+        }
+        if let Some(on) = s.ice_on {
+            if on && !self.ice_was_on {
+                totals.ice_starts += 1;
+                if t + h - self.ice_stopped_at < 2.0 {
+                    totals.ice_quick_restarts += 1;
+                    totals.quick_restart_p_bat_min = totals.quick_restart_p_bat_min.min(p.p_bat);
+                }
+            }
+            if !on && self.ice_was_on {
+                self.ice_stopped_at = t + h;
+            }
+            if on {
+                totals.ice_on_time += h;
+            }
+            self.ice_was_on = on;
+        }
+        totals.steps += 1;
+    }
+
+    fn finish(&mut self, end: &RunEnd) -> Result<(), String> {
+        let totals = &mut self.totals;
+        totals.duration = end.duration;
+        totals.time_plant = end.profile.plant;
+        totals.time_hcu = end.profile.hcu;
+        totals.time_exchange = end.profile.exchange;
+        totals.soc_final = end.probes.soc;
+        totals.fuel_mass = end.probes.fuel_mass;
+        totals.distance = end.distance;
+        totals.pcs_plan = self.plan;
+        totals.warnings = end.warnings.clone();
+        Ok(())
+    }
+}
+
+/// Several observers watching as one, in their order.
+pub struct Together<'a, 'o>(pub &'a mut [&'o mut dyn Observer]);
+
+impl Observer for Together<'_, '_> {
+    fn wants_rows(&self) -> bool {
+        self.0.iter().any(|o| o.wants_rows())
+    }
+
+    fn start(&mut self, start: &RunStart) -> Result<(), String> {
+        self.0.iter_mut().try_for_each(|o| o.start(start))
+    }
+
+    fn row(&mut self, row: &Row) -> Result<(), String> {
+        self.0.iter_mut().try_for_each(|o| o.row(row))
+    }
+
+    fn step(&mut self, sample: &StepSample) {
+        self.0.iter_mut().for_each(|o| o.step(sample));
+    }
+
+    fn finish(&mut self, end: &RunEnd) -> Result<(), String> {
+        self.0.iter_mut().try_for_each(|o| o.finish(end))
+    }
+}
+
+/// An observer lent out.
+impl<T: Observer + ?Sized> Observer for &mut T {
+    fn wants_rows(&self) -> bool {
+        (**self).wants_rows()
+    }
+
+    fn start(&mut self, start: &RunStart) -> Result<(), String> {
+        (**self).start(start)
+    }
+
+    fn row(&mut self, row: &Row) -> Result<(), String> {
+        (**self).row(row)
+    }
+
+    fn step(&mut self, sample: &StepSample) {
+        (**self).step(sample);
+    }
+
+    fn finish(&mut self, end: &RunEnd) -> Result<(), String> {
+        (**self).finish(end)
+    }
+}
+
+/// Two observers, the first called first (statically dispatched: the summary and a
+/// recorder cost no indirect call per step).
+impl<A: Observer, B: Observer> Observer for (A, B) {
+    fn wants_rows(&self) -> bool {
+        self.0.wants_rows() || self.1.wants_rows()
+    }
+
+    fn start(&mut self, start: &RunStart) -> Result<(), String> {
+        self.0.start(start)?;
+        self.1.start(start)
+    }
+
+    fn row(&mut self, row: &Row) -> Result<(), String> {
+        self.0.row(row)?;
+        self.1.row(row)
+    }
+
+    fn step(&mut self, sample: &StepSample) {
+        self.0.step(sample);
+        self.1.step(sample);
+    }
+
+    fn finish(&mut self, end: &RunEnd) -> Result<(), String> {
+        self.0.finish(end)?;
+        self.1.finish(end)
+    }
+}
