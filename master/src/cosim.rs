@@ -346,15 +346,13 @@ struct ProbeReferences {
 
 /// The plant's probes, named, from the values read in the order of
 /// [`ProbeReferences::plant_real`].
+/// ([`Transfer::new`] puts exactly these seven after the connected Reals; one length check.)
 fn probes_of(values: &[f64]) -> observe::Probes {
-    observe::Probes {
-        v_veh: values[0],
-        p_bat: values[1],
-        soc: values[2],
-        fuel_mass: values[3],
-        i_bat: values[4],
-        a_seat_x: values[5],
-        a_seat_z: values[6],
+    match *values {
+        [v_veh, p_bat, soc, fuel_mass, i_bat, a_seat_x, a_seat_z, ..] => {
+            observe::Probes { v_veh, p_bat, soc, fuel_mass, i_bat, a_seat_x, a_seat_z }
+        }
+        _ => observe::Probes::default(),
     }
 }
 
