@@ -137,31 +137,7 @@ pub unsafe extern "C" fn hevsim_log_message(
     });
 }
 
-macro_rules! fmi_functions {
-    ($($field:ident : $symbol:literal => $ty:ty;)*) => {
-        /// The entry points of one FMU binary.
-        #[allow(non_snake_case)]
-        struct Functions {
-            $($field: $ty,)*
-        }
-
-        impl Functions {
-            /// Resolves every entry point; an error names the missing one.
-            fn load(lib: &libloading::Library, path: &str) -> Result<Self, String> {
-                Ok(Functions {
-                    $($field: {
-                        // SAFETY: the symbol has the FMI 2.0 signature given here.
-                        let sym: libloading::Symbol<$ty> = unsafe { lib.get($symbol) }
-                            .map_err(|e| format!("{path}: missing {}: {e}", String::from_utf8_lossy($symbol)))?;
-                        *sym
-                    },)*
-                })
-            }
-        }
-    };
-}
-
-fmi_functions! {
+crate::fmu::fmi_functions! {
     instantiate: b"fmi2Instantiate" => unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const CallbackFunctions, c_int, c_int) -> Component;
     free_instance: b"fmi2FreeInstance" => unsafe extern "C" fn(Component);
     setup_experiment: b"fmi2SetupExperiment" => unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> c_int;

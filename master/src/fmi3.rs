@@ -30,30 +30,7 @@ unsafe extern "C" fn log_message(
     unsafe { hevsim_log_message(environment, std::ptr::null(), status, category, message) }
 }
 
-macro_rules! fmi3_functions {
-    ($($field:ident : $symbol:literal => $ty:ty;)*) => {
-        /// The FMI 3.0 entry points of one FMU binary.
-        struct Functions {
-            $($field: $ty,)*
-        }
-
-        impl Functions {
-            /// Resolves every entry point; an error names the missing one.
-            fn load(lib: &libloading::Library, path: &str) -> Result<Self, String> {
-                Ok(Functions {
-                    $($field: {
-                        // SAFETY: the symbol has the FMI 3.0 signature given here.
-                        let sym: libloading::Symbol<$ty> = unsafe { lib.get($symbol) }
-                            .map_err(|e| format!("{path}: missing {}: {e}", String::from_utf8_lossy($symbol)))?;
-                        *sym
-                    },)*
-                })
-            }
-        }
-    };
-}
-
-fmi3_functions! {
+crate::fmu::fmi_functions! {
     instantiate: b"fmi3InstantiateCoSimulation" => unsafe extern "C" fn(
         *const c_char, *const c_char, *const c_char, bool, bool, bool, bool, *const u32, usize,
         *mut c_void, Option<LogMessage>, *const c_void) -> Instance3;

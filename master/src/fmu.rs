@@ -71,3 +71,33 @@ impl Instance {
         fn set_string(&mut self, vr: u32, value: &str) -> Result<(), String>;
     }
 }
+
+/// The table of an FMU binary's entry points, for [`crate::fmi2`] and [`crate::fmi3`]:
+/// `field: b"symbol" => fn type;` per entry point gives a `Functions` struct with one
+/// function pointer per field and `Functions::load`, which resolves every symbol with
+/// libloading (an error names the missing one).
+macro_rules! fmi_functions {
+    ($($field:ident : $symbol:literal => $ty:ty;)*) => {
+        /// The entry points of one FMU binary.
+        #[allow(non_snake_case)]
+        struct Functions {
+            $($field: $ty,)*
+        }
+
+        impl Functions {
+            /// Resolves every entry point; an error names the missing one.
+            fn load(lib: &libloading::Library, path: &str) -> Result<Self, String> {
+                Ok(Functions {
+                    $($field: {
+                        // SAFETY: the symbol has the signature the FMI standard gives it,
+                        // written in the table.
+                        let sym: libloading::Symbol<$ty> = unsafe { lib.get($symbol) }
+                            .map_err(|e| format!("{path}: missing {}: {e}", String::from_utf8_lossy($symbol)))?;
+                        *sym
+                    },)*
+                })
+            }
+        }
+    };
+}
+pub(crate) use fmi_functions;
