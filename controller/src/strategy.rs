@@ -168,6 +168,9 @@ pub struct Strategy {
     pub charge_gain: f64,
     pub charge_power_max: f64,
     pub discharge_support_max: f64,
+    /// Charge depleting / charge sustaining (`[strategy].charge_depleting`): above
+    /// `soc_target` the mode map asks for no ICE.
+    pub charge_depleting: bool,
     pub ice_power_min: f64,
     pub power_filter: f64,
     pub standstill_speed: f64,
@@ -305,6 +308,7 @@ impl Strategy {
             charge_gain: s.charge_gain.value,
             charge_power_max: s.charge_power_max.value,
             discharge_support_max: s.discharge_support_max.value,
+            charge_depleting: s.charge_depleting.value == 1.0,
             ice_power_min: s.ice_power_min.value,
             power_filter: s.power_demand_filter.value,
             standstill_speed: s.standstill_speed.value,
@@ -465,9 +469,12 @@ impl Strategy {
             p_driver: pedal_acc - pedal_brake,
             w_ice,
         };
+        // Charge depleting (the CD-CS reference of docs/pcs.md): above the SOC target the
+        // battery drives alone; TC1, TC5 and the SOC guard still run the ICE.
+        let depleting = self.charge_depleting && soc > self.soc_target;
         let map_request = match plan {
             Some(on) => on,
-            None => map_mode != MapMode::Electric && !braking && !standstill,
+            None => map_mode != MapMode::Electric && !braking && !standstill && !depleting,
         };
         let requests =
             Requests { map: map_request, forbidden: soc >= self.soc_max, scheduled_off: plan == Some(false) };
@@ -563,6 +570,12 @@ impl Strategy {
                         // as its charge window takes it (docs/driveability.md).
                         let t = if driveability {
                             let surplus = (self.auxiliary_power - window.charge).max(0.0);
+                            // The CD-CS reference charges only what sustaining its target asks.
+                            let surplus = if self.charge_depleting {
+                                surplus.min(self.auxiliary_power + p_charge_request.max(0.0))
+                            } else {
+                                surplus
+                            };
                             self.ecvt.line_torque_at_speed(w).min((p_wheel.max(0.0) + surplus) / w).max(0.0)
                         } else {
                             t
@@ -918,5 +931,24 @@ mod tests {
         let cap = o.em_torque_request * input.w_em + s1.auxiliary_power - o.window.charge;
         assert!(o.window.charge > -10e3 && o.p_ice_dem <= cap + 1e-6, "{} {cap}", o.p_ice_dem);
         assert!(o.p_ice_dem < o1.p_ice_dem);
+    }
+    /// The CD-CS reference (`charge_depleting`): above the SOC target the mode map's series
+    /// request does not start the ICE, at or below it it does, as without the option.
+    #[test]
+    fn charge_depleting_keeps_the_ice_off_above_the_soc_target_only() {
+        let base = strategy().with_driveability(true).with_style(Some(0.0)).with_soc_target(0.42);
+        let depleting = Strategy { charge_depleting: true, ..base.clone() };
+        // 15 m/s at pedal 0.2 (≈ 20 kW of EM power, below TC1's P_dchg − 30 kW), SOC under the
+        // low-SOC map's entry (0.45): its rising border (0.11) asks for series.
+        let first_state = |s: &Strategy, soc: f64| {
+            let mut st = s.initial_state(soc);
+            let o = s.step(&mut st, &cruise(0.2, 0.0, 15.0, soc), 1e-3);
+            assert_eq!(st.map.mode, MapMode::Series);
+            o.ice_state
+        };
+        assert_eq!(first_state(&base, 0.43), IceState::Starting);
+        assert_eq!(first_state(&depleting, 0.43), IceState::Off);
+        assert_eq!(first_state(&depleting, 0.41), IceState::Starting);
+        assert_eq!(first_state(&base, 0.41), IceState::Starting);
     }
 }

@@ -176,10 +176,12 @@ impl Model for Hcu {
         if values[SOC_TARGET] > 0.0 {
             controller = controller.with_soc_target(values[SOC_TARGET]);
         }
-        if pcs.is_some() {
+        if pcs.is_some() || controller.charge_depleting {
             // The schedule plans the SOC down to SOC_min itself (and its policy switches the
             // ICE on before the window is left), so the CCU's low-SOC guard moves down to
-            // SOC_min with the same hysteresis: a safety net, not a second plan.
+            // SOC_min with the same hysteresis: a safety net, not a second plan. The same for
+            // the CD-CS reference, which sustains its own target (the PCS's final SOC, below
+            // the guard's default).
             let band = controller.ice.soc_force_release - controller.ice.soc_force_on;
             controller.ice.soc_force_on = data.battery.soc_min.value;
             controller.ice.soc_force_release = data.battery.soc_min.value + band;

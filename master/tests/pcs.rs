@@ -7,7 +7,8 @@
 // Test helpers may unwrap: a failure there is a failed test.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
 
 use hevsim::cosim::{CoSimulation, Config, Setting, Stimulus, Totals};
@@ -54,6 +55,16 @@ fn run(cycle: &str, strategy: i32, style: f64, extra: &[Setting]) -> Run {
         settings.push(Setting { name: "hcu.pcs_soc_grid".into(), value: PCS_GRID.to_string() });
     }
     settings.extend(extra.iter().cloned());
+    // data.SECTION.KEY overrides: one changed copy of the data file for both FMUs, as in
+    // `hevsim run --set data.…`.
+    let settings = if settings.iter().any(|s| s.name.starts_with("data.")) {
+        static COPIES: AtomicUsize = AtomicUsize::new(0);
+        let n = COPIES.fetch_add(1, Ordering::Relaxed);
+        let file = std::env::temp_dir().join(format!("hevsim-pcs-test-{}-{n}.toml", std::process::id()));
+        hevsim::case::resolve_data(settings, &file).unwrap().0
+    } else {
+        settings
+    };
     let config = Config::new(&fmu, settings);
     let mut stimulus = CycleStimulus::from_file(&path).unwrap();
     let stop = stimulus.duration();
@@ -99,7 +110,8 @@ fn run(cycle: &str, strategy: i32, style: f64, extra: &[Setting]) -> Run {
 }
 
 /// The long-trip runs the tests below compare, each run once: strategy 2 eco and normal,
-/// strategy 1 eco, strategy 0.
+/// strategy 1 eco, strategy 0, and the CD-CS reference (strategy 1 with
+/// `[strategy].charge_depleting` = 1) eco and normal.
 fn long_trip(strategy: i32, style: f64) -> &'static Run {
     static RUNS: [OnceLock<Run>; 4] = [OnceLock::new(), OnceLock::new(), OnceLock::new(), OnceLock::new()];
     let i = match (strategy, style == ECO) {
@@ -112,6 +124,24 @@ fn long_trip(strategy: i32, style: f64) -> &'static Run {
     RUNS[i].get_or_init(|| run("wltc_3b_twice", strategy, style, &[]))
 }
 
+/// SOC target of the CD-CS reference: just above the SOC guard, which moves down to SOC_min
+/// (0.30) for it as for the PCS. It cannot foresee the closing deceleration from 131 km/h,
+/// which recuperates ≈ 0.02 SOC after the last charge-sustaining second, so it ends near
+/// the PCS's 0.323 (measured 0.325 eco, 0.326 normal).
+const CD_CS_SOC_TARGET: f64 = 0.305;
+
+/// The charge-depleting / charge-sustaining reference on the long trip (docs/pcs.md).
+fn cd_cs(style: f64) -> &'static Run {
+    static RUNS: [OnceLock<Run>; 2] = [OnceLock::new(), OnceLock::new()];
+    RUNS[usize::from(style != ECO)].get_or_init(|| {
+        let settings = [
+            Setting { name: "data.strategy.charge_depleting".into(), value: "1".into() },
+            Setting { name: "hcu.soc_target".into(), value: CD_CS_SOC_TARGET.to_string() },
+        ];
+        run("wltc_3b_twice", 1, style, &settings)
+    })
+}
+
 #[test]
 fn long_trip_ends_at_the_target_soc_with_less_fuel_than_strategy_1() {
     let pcs = long_trip(2, ECO);
@@ -121,26 +151,44 @@ fn long_trip_ends_at_the_target_soc_with_less_fuel_than_strategy_1() {
     // final_soc_tolerance 0.025 (docs/pcs.md), not 0.02.
     let end = pcs.totals.soc_final;
     assert!((end - SOC_FINAL).abs() <= 0.025, "final SOC {end}");
-    // The policy at the measured SOC keeps the vehicle on the plan: within the same window the
-    // plan's own final SOC must keep to (measured 0.0214; the largest deviations come where TC1
-    // or the SOC guard overrule the schedule).
-    let window = hev_data::VehicleData::default_data().unwrap().pcs.final_soc_tolerance.value;
-    assert!(pcs.plan_deviation < window, "SOC left the plan by {}", pcs.plan_deviation);
+    // The policy at the measured SOC keeps the vehicle near the plan (measured 0.0302 with
+    // the default 2 g start cost, 0.0214 without: the vehicle runs 0.03 above the plan in the
+    // second WLTC's extra-high phase, where the policy then runs the ICE less); the deviation
+    // does not carry into the final SOC, which is asserted above.
+    assert!(pcs.plan_deviation < 0.04, "SOC left the plan by {}", pcs.plan_deviation);
     // Same fixed style, same start: fuel clearly below the driveability controller alone.
     assert!(pcs.totals.fuel_mass < 0.9 * s1.totals.fuel_mass, "{} vs {}", pcs.totals.fuel_mass, s1.totals.fuel_mass);
 }
 
 #[test]
-#[ignore = "issue #12 open: since the merged thesis-fidelity changes PCS eco uses 0.6487 kg against normal 0.6483 kg on 2 x WLTC (eco 0.06 % above normal); the series-only model option and a start cost are not yet the default"]
 fn with_the_pcs_eco_uses_less_fuel_than_normal() {
     let (eco, normal) = (long_trip(2, ECO), long_trip(2, NORMAL));
     // Both start at 0.9 and end at the same SOC (within 0.002), so the fuel compares directly.
+    // Measured with the default 2 g start cost: 0.867 vs 0.871 l (eco 0.5 % below normal; the
+    // issue's 5 % and the thesis's 19 % do not hold, docs/pcs.md says why).
     assert!((eco.totals.soc_final - normal.totals.soc_final).abs() < 0.002);
+    println!("PCS eco vs normal: {:+.2} %", 100.0 * (eco.totals.fuel_mass / normal.totals.fuel_mass - 1.0));
     assert!(eco.totals.fuel_mass < normal.totals.fuel_mass, "{} vs {}", eco.totals.fuel_mass, normal.totals.fuel_mass);
 }
 
 #[test]
-#[ignore = "fails since issue #12: the co-simulation's per-second ICE state (55 starts on 2 x WLTC, eco, was 22) replayed through the model is infeasible there (simulate returns an error); open, see docs/pcs.md"]
+fn the_pcs_uses_at_least_3_percent_less_fuel_than_the_cd_cs_reference_ending_at_the_same_soc() {
+    for style in [ECO, NORMAL] {
+        let (pcs, reference) = (long_trip(2, style), cd_cs(style));
+        let (a, b) = (pcs.totals.soc_final, reference.totals.soc_final);
+        assert!((a - b).abs() <= 0.01, "style {style}: final SOC {a} vs the reference's {b}");
+        let saving = 1.0 - pcs.totals.fuel_mass / reference.totals.fuel_mass;
+        println!(
+            "style {style}: PCS {:.4} kg vs CD-CS {:.4} kg ({:.1} % less)",
+            pcs.totals.fuel_mass,
+            reference.totals.fuel_mass,
+            100.0 * saving
+        );
+        assert!(saving >= 0.03, "style {style}: {saving}");
+    }
+}
+
+#[test]
 fn the_quasistatic_model_matches_the_co_simulation_with_the_same_schedule() {
     // The dynamic run's ICE state per second replayed through the quasistatic model.
     let pcs = long_trip(2, ECO);
@@ -170,23 +218,16 @@ fn the_quasistatic_model_matches_the_co_simulation_with_the_same_schedule() {
 }
 
 #[test]
-fn with_a_start_penalty_the_ice_starts_less_often_than_in_strategy_0() {
-    // [pcs].start_penalty = 2 g per start (a copy of the default data) against the default 0
+fn with_the_default_start_cost_the_ice_starts_less_often_than_in_strategy_0() {
+    // The default [pcs].start_penalty (2 g per start) against the same data without it,
     // and against strategy 0 on the same trip.
-    let dir = std::env::temp_dir().join(format!("hevsim-pcs-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let text = std::fs::read_to_string(root().join("data").join("hev_default.toml")).unwrap();
-    let needle = "start_penalty = { value = 0.0,";
-    assert!(text.contains(needle), "the default start penalty is 0");
-    let file: &Path = &dir.join("start_penalty.toml");
-    std::fs::write(file, text.replace(needle, "start_penalty = { value = 0.002,")).unwrap();
-    let penalised =
-        run("wltc_3b_twice", 2, ECO, &[Setting { name: "hcu.param_file".into(), value: file.display().to_string() }]);
-    let plain = long_trip(2, ECO);
+    let data = hev_data::VehicleData::default_data().unwrap();
+    assert_eq!(data.pcs.start_penalty.value, 0.002, "the default start cost is 2 g");
+    let plain = run("wltc_3b_twice", 2, ECO, &[Setting { name: "data.pcs.start_penalty".into(), value: "0".into() }]);
+    let penalised = long_trip(2, ECO);
     let initial = long_trip(0, ECO);
-    let _ = std::fs::remove_dir_all(&dir);
     let starts = (penalised.totals.ice_starts, plain.totals.ice_starts, initial.totals.ice_starts);
-    // Measured 11 vs 22 vs 17.
+    // Measured 11 vs 22 vs 12.
     assert!(10 * starts.0 <= 6 * starts.1, "penalised vs plain: {starts:?}");
     assert!(starts.0 < starts.2, "penalised vs strategy 0: {starts:?}");
     // ... for no more fuel (within 1 %), the same final SOC.

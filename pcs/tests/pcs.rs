@@ -56,6 +56,8 @@ fn exhaustive_case(start_time: f64) {
     o.soc_final = off_end + 0.05;
     o.final_tolerance = 0.1;
     o.final_penalty = 0.5 * (ratio[5] + ratio[6]);
+    // The enumeration's cost has no start cost (the data file's default is 2 g).
+    o.start_penalty = 0.0;
     let cost = |fuel: f64, end: f64| fuel + o.final_penalty * (end - o.soc_final).abs();
     let mut best = (f64::INFINITY, 0u32);
     for bits in 0..(1u32 << 12) {
@@ -175,6 +177,7 @@ fn deterministic_and_start_penalty_reduces_switches() {
     let (m, prof) = profile(&d, &wltc());
     let mut o = DpOptions::from_data(&d, 0.5);
     o.soc_final = 0.5;
+    o.start_penalty = 0.0;
     let a = solve(&m, &prof, &o).unwrap();
     let b = solve(&m, &prof, &o).unwrap();
     assert_eq!(a.schedule, b.schedule);

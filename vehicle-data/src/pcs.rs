@@ -93,7 +93,8 @@ mod tests {
         assert_eq!(p.soc_grid.value, 64.0);
         assert_eq!(p.dt.value, 1.0);
         assert_eq!(p.soc_final.value, 0.3);
-        assert_eq!(p.start_penalty.value, 0.0);
+        // Not in the SPEC: issue #12's start cost (data file), 2 g per start.
+        assert_eq!(p.start_penalty.value, 0.002);
     }
 
     #[test]

@@ -123,6 +123,11 @@ pub struct Strategy {
     /// Minimum off time of the mode map's ICE request in the initial layout [s].
     #[serde(default = "default_initial_ice_min_off_time")]
     pub initial_ice_min_off_time: Quantity,
+    /// 1 = charge depleting / charge sustaining (CD-CS) for strategy 1: above `soc_target`
+    /// the mode map asks for no ICE (electric driving; only TC1, TC5 and the SOC guard run
+    /// it), at and below it the charge-sustaining rule; 0 = the mode map at every SOC [1].
+    #[serde(default = "default_charge_depleting")]
+    pub charge_depleting: Quantity,
 }
 
 // Defaults for data files written before issue #12 (the values of data/hev_default.toml).
@@ -138,6 +143,10 @@ fn default_initial_ice_min_off_time() -> Quantity {
         unit: "s".into(),
         source: "default: thesis §4.3, the ICE state may change every second".into(),
     }
+}
+
+fn default_charge_depleting() -> Quantity {
+    Quantity { value: 0.0, unit: "1".into(), source: "default: the mode map at every SOC (no charge depleting)".into() }
 }
 
 impl Strategy {
@@ -224,15 +233,17 @@ impl Strategy {
         self.clutch_sync_tolerance.check(&k("clutch_sync_tolerance"), "rad/s", 0.0, 100.0)?;
         self.clutch_lock_slip.check(&k("clutch_lock_slip"), "rad/s", 0.0, 10.0)?;
         self.clutch_lock_time.check(&k("clutch_lock_time"), "s", 0.0, 5.0)?;
-        self.initial_layout_rule.check(&k("initial_layout_rule"), "1", 0.0, 1.0)?;
-        if self.initial_layout_rule.value.fract() != 0.0 {
-            return Err(DataError(format!(
-                "{}: {} is not 0 (free eCVT engine) or 1 (load following)",
-                k("initial_layout_rule"),
-                self.initial_layout_rule.value
-            )));
-        }
+        // A 0/1 switch: its unit, its range and a whole number; `meaning` names the two values.
+        let switch = |q: &Quantity, name: &str, meaning: &str| {
+            q.check(&k(name), "1", 0.0, 1.0)?;
+            if q.value.fract() != 0.0 {
+                return Err(DataError(format!("{}: {} is not {meaning}", k(name), q.value)));
+            }
+            Ok(())
+        };
+        switch(&self.initial_layout_rule, "initial_layout_rule", "0 (free eCVT engine) or 1 (load following)")?;
         self.initial_charge_margin.check(&k("initial_charge_margin"), "W", 0.0, 200e3)?;
+        switch(&self.charge_depleting, "charge_depleting", "0 (mode map) or 1 (charge depleting / charge sustaining)")?;
         self.initial_ice_min_off_time.check(&k("initial_ice_min_off_time"), "s", 0.0, 60.0)?;
         let order = |lo: &Quantity, lo_name: &str, hi: &Quantity, hi_name: &str| {
             if lo.value > hi.value {
@@ -296,6 +307,24 @@ mod tests {
         let d = VehicleData::default_data().unwrap();
         assert_eq!(d.strategy.hysteresis_time.value, 1.0);
         assert!(d.strategy.soc_ice_force_on.value > d.battery.soc_min.value);
+    }
+
+    #[test]
+    fn switches_are_0_or_1() {
+        let d = VehicleData::default_data().unwrap();
+        assert_eq!((d.strategy.initial_layout_rule.value, d.strategy.charge_depleting.value), (0.0, 0.0));
+        let e = VehicleData::from_toml(
+            &replace("charge_depleting = { value = 0.0,", "charge_depleting = { value = 0.5,"),
+            "x.toml",
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.0,
+            "x.toml: strategy.charge_depleting: 0.5 is not 0 (mode map) or 1 (charge depleting / charge sustaining)"
+        );
+        // A data file written before issue #12 (no entry): the default 0.
+        let old = replace("charge_depleting = { value = 0.0,", "# charge_depleting = { value = 0.0,");
+        assert_eq!(VehicleData::from_toml(&old, "x.toml").unwrap().strategy.charge_depleting.value, 0.0);
     }
 
     #[test]
