@@ -100,6 +100,9 @@ fn assert_row_equals_single_run(row: &BTreeMap<String, String>, args: &[&str], o
         if name.starts_with("wall_time") {
             continue;
         }
+        // A non-empty list (`warnings`) spans lines in the pretty file: the table holds it
+        // as compact JSON.
+        let text = if text == "[" { serde_json::to_string(&parsed[&name]).unwrap() } else { text };
         let column = if row.contains_key(&format!("summary.{name}")) { format!("summary.{name}") } else { name };
         assert_eq!(row.get(&column), Some(&text), "{column} of case {} vs hevsim run {args:?}", row["case"]);
         compared += 1;
