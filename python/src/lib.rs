@@ -15,8 +15,8 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
 
 use hevsim::case::{run_case, Case, CaseDrive, Fmus};
-use hevsim::observe::CsvRecorder;
 use hevsim::cosim::Setting;
+use hevsim::observe::CsvRecorder;
 use hevsim::sweep::table::{self, Table};
 use hevsim::sweep::{Design, SweepOptions};
 use pyo3::create_exception;
