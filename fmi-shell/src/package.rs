@@ -124,31 +124,52 @@ fn write_description(dir: &Path, id: &str, xml: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// What the packaging tests of both standards package: one output, one resource, a fake
+/// binary.
 #[cfg(test)]
-mod tests {
-    use super::*;
+pub(crate) mod fixture {
+    use std::path::PathBuf;
+
     use crate::variables::{Causality, Variable};
+    use crate::FmuInfo;
 
     const VARS: &[Variable] = &[Variable::real("y", Causality::Output, "output").unit("m")];
-    const INFO: FmuInfo = FmuInfo {
-        model_identifier: "pkgtest",
-        model_name: "pkgtest",
-        description: "packaging test",
-        version: "1",
-        author: "test",
-        license: "test",
-        variables: VARS,
-        default_experiment: (0.0, 1.0, 0.1),
-        resources: &[("data.txt", "data.txt")],
-        documentation_html: "<p>doc</p>",
-    };
 
-    #[test]
-    fn same_inputs_give_the_same_archive_bytes() {
-        let dir = std::env::temp_dir().join(format!("fmi_shell_pkg_{}", std::process::id()));
+    /// An FMU named `id` with the documentation `documentation_html`.
+    pub(crate) const fn info(id: &'static str, documentation_html: &'static str) -> FmuInfo {
+        FmuInfo {
+            model_identifier: id,
+            model_name: id,
+            description: "packaging test",
+            version: "1",
+            author: "test",
+            license: "test",
+            variables: VARS,
+            default_experiment: (0.0, 1.0, 0.1),
+            resources: &[("data.txt", "data.txt")],
+            documentation_html,
+        }
+    }
+
+    /// A fresh folder `name` (per process) with `lib.so` (not really ELF) and `data.txt`.
+    pub(crate) fn sources(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("{name}_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("lib.so"), b"\x7fELF not really").unwrap();
         std::fs::write(dir.join("data.txt"), b"resource").unwrap();
+        dir
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const INFO: FmuInfo = fixture::info("pkgtest", "<p>doc</p>");
+
+    #[test]
+    fn same_inputs_give_the_same_archive_bytes() {
+        let dir = fixture::sources("fmi_shell_pkg");
         write_fmu(&INFO, &dir.join("lib.so"), &dir, &dir.join("a.fmu")).unwrap();
         std::thread::sleep(std::time::Duration::from_millis(1100)); // a clock tick later
         write_fmu(&INFO, &dir.join("lib.so"), &dir, &dir.join("b.fmu")).unwrap();

@@ -32,28 +32,13 @@ pub fn write_fmu(info: &FmuInfo, binary: &Path, workspace_root: &Path, out: &Pat
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::variables::{Causality, Variable};
+    use crate::package::fixture;
 
-    const VARS: &[Variable] = &[Variable::real("y", Causality::Output, "output").unit("m")];
-    const INFO: FmuInfo = FmuInfo {
-        model_identifier: "pkg3",
-        model_name: "pkg3",
-        description: "packaging test",
-        version: "1",
-        author: "test",
-        license: "test",
-        variables: VARS,
-        default_experiment: (0.0, 1.0, 0.1),
-        resources: &[("data.txt", "data.txt")],
-        documentation_html: "",
-    };
+    const INFO: FmuInfo = fixture::info("pkg3", "");
 
     #[test]
     fn the_archive_holds_the_3_0_description_and_the_same_binary() {
-        let dir = std::env::temp_dir().join(format!("fmi_shell_pkg3_{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        std::fs::write(dir.join("lib.so"), b"\x7fELF not really").unwrap();
-        std::fs::write(dir.join("data.txt"), b"resource").unwrap();
+        let dir = fixture::sources("fmi_shell_pkg3");
         let e = fmi3_entries(&INFO, &dir.join("lib.so"), &dir).unwrap();
         let names: Vec<&str> = e.iter().map(|(n, _)| n.as_str()).collect();
         let binary = format!("binaries/{}/pkg3.{LIBRARY_EXTENSION}", crate::fmi3::PLATFORM_TUPLE);
