@@ -540,14 +540,17 @@ impl DpSolver {
                     BatteryStep::Infeasible(w) => w,
                     BatteryStep::Ok { .. } => "",
                 };
+                // The power the ICE-on branch was tested with: in a starting step it carries
+                // the start transient (cranking), not the running charge power.
+                let starting = if prev_on || layers == 1 { "" } else { " in the starting step" };
                 Err(PcsError::Infeasible(format!(
-                    "at t = {} s (step {k}) with SOC {soc:.4} neither ICE off ({}, {:.1} kW) nor on ({}, {:.1} kW) \
+                    "at t = {} s (step {k}) with SOC {soc:.4} neither ICE off ({}, {:.1} kW) nor on ({}, {:.1} kW{starting}) \
                      keeps the battery within its limits",
                     s.t,
                     why(off),
                     s.p_bat_off / 1e3,
                     why(on),
-                    s.p_bat_on / 1e3
+                    p_on / 1e3
                 )))
             }
         }
