@@ -81,6 +81,11 @@ fn check(cycle: &str, t: &Totals) {
 /// The checks of issue #5 item 6 without the 2 s restart rule: the default initial layout
 /// (strategy 0) may change the ICE state every second (thesis §4.3, issue #12).
 fn check_limits(cycle: &str, t: &Totals) {
+    check_limits_above(cycle, t, SOC_MIN);
+}
+
+/// [`check_limits`] with the SOC floor `soc_floor` instead of SOC_min.
+fn check_limits_above(cycle: &str, t: &Totals, soc_floor: f64) {
     let distance_error = (t.distance - t.distance_cycle).abs() / t.distance_cycle;
     assert!(distance_error <= 0.01, "{cycle}: distance error {distance_error}");
     // ±2 km/h everywhere: the default vehicle is never at a physical limit on these cycles.
@@ -90,7 +95,7 @@ fn check_limits(cycle: &str, t: &Totals) {
     assert!(t.p_bat_min >= 1.01 * P_CHARGE_MAX, "{cycle}: P {}", t.p_bat_min);
     assert!(t.i_bat_max <= 1.01 * I_DISCHARGE_MAX, "{cycle}: I {}", t.i_bat_max);
     assert!(t.i_bat_min >= 1.01 * I_CHARGE_MAX, "{cycle}: I {}", t.i_bat_min);
-    assert!(t.soc_min >= SOC_MIN && t.soc_max <= SOC_MAX, "{cycle}: SOC [{}, {}]", t.soc_min, t.soc_max);
+    assert!(t.soc_min >= soc_floor && t.soc_max <= SOC_MAX, "{cycle}: SOC [{}, {}]", t.soc_min, t.soc_max);
 }
 
 #[test]
@@ -116,16 +121,14 @@ fn low_soc_start_keeps_the_battery_above_soc_min_with_the_ice_on() {
 #[test]
 fn a_start_from_soc_min_cranks_and_follows_the_cycle() {
     let t = run("wltc_3b", SOC_MIN);
-    let distance_error = (t.distance - t.distance_cycle).abs() / t.distance_cycle;
-    assert!(distance_error <= 0.01, "distance error {distance_error}");
-    assert!(t.speed_error_max <= 2.0 / 3.6, "speed error {} m/s", t.speed_error_max);
+    check_limits_above("wltc_3b", &t, SOC_MIN - 1e-4);
     assert!(
         t.fuel_mass > 0.0 && t.ice_on_time > 0.2 * t.duration,
         "ICE on {} s, fuel {} kg",
         t.ice_on_time,
         t.fuel_mass
     );
-    assert!(t.soc_min >= SOC_MIN - 1e-4 && t.soc_final > SOC_MIN, "SOC [{}, final {}]", t.soc_min, t.soc_final);
+    assert!(t.soc_final > SOC_MIN, "charged back: {}", t.soc_final);
 }
 
 #[test]

@@ -4,7 +4,7 @@
 //! No FMU is run: the designs are expanded and compared case by case.
 
 // Test helpers may unwrap: a failure there is a failed test.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::collections::BTreeSet;
 use std::path::PathBuf;
