@@ -1,10 +1,16 @@
 //! Where the fuel goes: the energy audit of strategy 0 and strategy 1 (eco / normal / sporty)
-//! on WLTC and UDDS (the analysis behind the fuel table of docs/driveability.md). Ignored by
-//! default (≈ 4 s per WLTC run); run with
-//! `cargo test --release -p hev_controller --test fuel_analysis -- --ignored --nocapture`.
+//! on WLTC and UDDS (the analysis behind the fuel table of docs/driveability.md), and the
+//! pedal-kick, 80 %-load and trace printouts used to diagnose the driveability controller.
+//! An analysis that prints, not a test (≈ 4 s per WLTC run):
+//!
+//! `cargo run --release -p hev_controller --example fuel_analysis -- [audit|kick|load80|trace]`
+//!
+//! Environment: `CYCLES` (audit, default `wltc_3b,udds`), `SOC0`, `PEAKS` (kick), `CYCLE` and
+//! `LAYOUT` = s0/eco/normal/sporty (trace).
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+#[path = "../tests/common/mod.rs"]
 mod common;
 use common::{controller_inputs, cycle, plant_inputs, H, RPM};
 
@@ -125,8 +131,6 @@ fn simulate(name: &str, c: &Cycle, strategy: &Strategy, soc0: f64) -> Audit {
     a
 }
 
-#[test]
-#[ignore]
 fn where_the_fuel_goes_on_wltc_and_udds() {
     let data = VehicleData::default_data().unwrap();
     let names = std::env::var("CYCLES").unwrap_or("wltc_3b,udds".into());
@@ -214,8 +218,6 @@ fn layouts(data: &VehicleData) -> [(&'static str, Strategy); 4] {
     [("s0", Strategy::from_data(data)), ("eco", s1(0.0)), ("normal", s1(0.5)), ("sporty", s1(1.0))]
 }
 
-#[test]
-#[ignore]
 fn pedal_kick_sweep() {
     let data = VehicleData::default_data().unwrap();
     let layouts = layouts(&data);
@@ -250,8 +252,6 @@ fn pedal_kick_sweep() {
     }
 }
 
-#[test]
-#[ignore]
 fn load_80_acceleration() {
     let data = VehicleData::default_data().unwrap();
     let layouts = layouts(&data);
@@ -273,8 +273,6 @@ fn load_80_acceleration() {
 }
 
 /// A 1 s trace of one run (`CYCLE`, `LAYOUT` = s0/eco/normal/sporty, `SOC0`) for diagnosis.
-#[test]
-#[ignore]
 fn trace() {
     let data = VehicleData::default_data().unwrap();
     let c = cycle(&format!("{}.csv", std::env::var("CYCLE").unwrap_or("us06".into())));
@@ -309,6 +307,19 @@ fn trace() {
                 out.window.charge / 1e3,
                 ps.last.fuel_rate * 1e3
             );
+        }
+    }
+}
+
+fn main() {
+    match std::env::args().nth(1).as_deref().unwrap_or("audit") {
+        "audit" => where_the_fuel_goes_on_wltc_and_udds(),
+        "kick" => pedal_kick_sweep(),
+        "load80" => load_80_acceleration(),
+        "trace" => trace(),
+        other => {
+            eprintln!("fuel_analysis: unknown analysis '{other}' (audit, kick, load80 or trace)");
+            std::process::exit(2);
         }
     }
 }
