@@ -47,7 +47,11 @@ pub const VARIABLES: &[Variable] = &[
     Variable::real("brake_torque_dem", Output, "Friction brake torque demand at the wheels").unit("N.m"),
     // --- outputs: diagnostics -----------------------------------------------------------
     Variable::integer("mode", Output, "Operating mode: 0 standstill, 1 electric, 2 series, 3 parallel, 4 recuperation"),
-    Variable::integer("ice_state", Output, "State of the ICE start/stop state machine"),
+    Variable::integer(
+        "ice_state",
+        Output,
+        "State of the ICE start/stop state machine (TC1-TC6): 0 off, 1 starting, 2 on, 3 hysteresis (on, the demand having fallen), 4 stopping",
+    ),
     Variable::real("style", Output, "Driving style from the classifier, 0 eco .. 1 sporty").unit("1").start(0.5),
     Variable::real("w_ice_target", Output, "ICE target speed").unit("rad/s"),
     Variable::boolean("pcs_ice_on", Output, "ICE state the PCS schedule plans for now"),

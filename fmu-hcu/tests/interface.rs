@@ -83,3 +83,34 @@ fn spec_interface_is_complete() {
         Causality::Output,
     );
 }
+
+/// The enumerated outputs (SPEC §3: every enumeration's values documented in the variable
+/// table) list each value of the controller's enum with its integer, as `results.csv` users
+/// read them.
+#[test]
+fn enumerated_outputs_document_every_value() {
+    use hev_controller::{IceState, Mode};
+    let description = |name: &str| VARIABLES.iter().find(|v| v.name == name).map(|v| v.description).unwrap_or("");
+    let ice = [
+        (IceState::Off, "off"),
+        (IceState::Starting, "starting"),
+        (IceState::On, "on"),
+        (IceState::Hysteresis, "hysteresis"),
+        (IceState::Stopping, "stopping"),
+    ];
+    for (state, label) in ice {
+        let text = format!("{} {label}", state as i32);
+        assert!(description("ice_state").contains(&text), "ice_state: '{text}' missing");
+    }
+    let modes = [
+        (Mode::Standstill, "standstill"),
+        (Mode::Electric, "electric"),
+        (Mode::Series, "series"),
+        (Mode::Parallel, "parallel"),
+        (Mode::Recuperation, "recuperation"),
+    ];
+    for (mode, label) in modes {
+        let text = format!("{} {label}", mode as i32);
+        assert!(description("mode").contains(&text), "mode: '{text}' missing");
+    }
+}

@@ -8,10 +8,12 @@
 //! ```
 //!
 //! The part before `|` is the command: `hevsim run ARGS…` or `hevsim pcs ARGS…` (run once
-//! per distinct command, its `summary.json` read; any key of it, numbers or booleans), or
-//! `cycle FILE` (keys `distance_km`, `duration_s`). Each `key=value` must (a) appear as
-//! `value` in the visible text of the same line and (b) equal the command's figure rounded to
-//! the quoted decimals. A figure that changed fails with file, line, quoted and new value;
+//! per distinct command, two at a time, its `summary.json` read; any key of it, numbers or
+//! booleans), or `cycle FILE` (keys `distance_km`, `duration_s`). A line may carry several
+//! markers (a table row comparing runs; there the separator is written `\|`, as GitHub's
+//! tables need). Each `key=value` must (a) appear as `value` in the
+//! visible text of the same line (the line without its markers) and (b) equal the command's
+//! figure rounded to the quoted decimals. A figure that changed fails with file, line, quoted and new value;
 //! `HEVSIM_UPDATE_FIGURES=1 cargo test --release -p hevsim --test docs_figures` writes the
 //! new values into the marker and the line's text instead.
 
@@ -33,6 +35,8 @@ fn root() -> PathBuf {
 struct Figure {
     file: PathBuf,
     line: usize,
+    /// Which marker of the line (0 for the first).
+    marker: usize,
     command: String,
     key: String,
     quoted: String,
@@ -56,15 +60,34 @@ fn documents() -> Vec<PathBuf> {
 /// A marker's `key=value` pairs.
 type Pairs = Vec<(String, String)>;
 
-/// The marker's command and `key=value` pairs on a line, and the visible text before it.
-fn parse_marker(line: &str) -> Option<(&str, String, Pairs)> {
-    let start = line.find(MARKER)?;
-    let rest = &line[start + MARKER.len()..];
-    let end = rest.find("-->")?;
-    let (command, pairs) = rest[..end].split_once('|')?;
-    let pairs =
-        pairs.split_whitespace().filter_map(|p| p.split_once('=').map(|(k, v)| (k.to_owned(), v.to_owned()))).collect();
-    Some((&line[..start], command.trim().to_owned(), pairs))
+/// One marker on a line: the text between the previous marker (or the line's start) and
+/// this one, where its figures must be quoted, then the marker's command and pairs.
+#[derive(Clone, Debug, PartialEq)]
+struct Marker {
+    text: String,
+    command: String,
+    pairs: Pairs,
+}
+
+/// The markers on a line, in order; empty for a line without one. An unclosed marker or one
+/// without `|` ends the list (and is then reported as a marker without figures).
+fn parse_markers(line: &str) -> Vec<Marker> {
+    let mut markers = Vec::new();
+    let mut rest = line;
+    while let Some(start) = rest.find(MARKER) {
+        let body = &rest[start + MARKER.len()..];
+        let Some(end) = body.find("-->") else { break };
+        let (command, pairs) = body[..end].split_once('|').unwrap_or((&body[..end], ""));
+        let pairs = pairs
+            .split_whitespace()
+            .filter_map(|p| p.split_once('=').map(|(k, v)| (k.to_owned(), v.to_owned())))
+            .collect();
+        // In a table row the separator is written `\|` (GFM would split the cell at a bare `|`).
+        let command = command.trim().trim_end_matches('\\').trim().to_owned();
+        markers.push(Marker { text: rest[..start].to_owned(), command, pairs });
+        rest = &body[end + 3..];
+    }
+    markers
 }
 
 fn figures() -> Vec<Figure> {
@@ -72,10 +95,14 @@ fn figures() -> Vec<Figure> {
     for file in documents() {
         let text = std::fs::read_to_string(&file).unwrap();
         for (i, line) in text.lines().enumerate() {
-            if let Some((_, command, pairs)) = parse_marker(line) {
-                assert!(!pairs.is_empty(), "{}:{}: a figure marker without key=value", file.display(), i + 1);
-                for (key, quoted) in pairs {
-                    out.push(Figure { file: file.clone(), line: i + 1, command: command.clone(), key, quoted });
+            if line.contains(MARKER) && parse_markers(line).len() != line.matches(MARKER).count() {
+                panic!("{}:{}: a figure marker without '|' or '-->'", file.display(), i + 1);
+            }
+            for (m, marker) in parse_markers(line).into_iter().enumerate() {
+                assert!(!marker.pairs.is_empty(), "{}:{}: a figure marker without key=value", file.display(), i + 1);
+                for (key, quoted) in marker.pairs {
+                    let command = marker.command.clone();
+                    out.push(Figure { file: file.clone(), line: i + 1, marker: m, command, key, quoted });
                 }
             }
         }
@@ -115,6 +142,50 @@ fn produce(command: &str, scratch: &Path) -> BTreeMap<String, serde_json::Value>
     }
 }
 
+/// Every distinct command's figures, produced two at a time (the runs are independent).
+fn produce_all(figures: &[Figure], scratch: &Path) -> BTreeMap<String, BTreeMap<String, serde_json::Value>> {
+    let mut commands: Vec<&str> = figures.iter().map(|f| f.command.as_str()).collect();
+    commands.sort_unstable();
+    commands.dedup();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results = std::sync::Mutex::new(BTreeMap::new());
+    std::thread::scope(|s| {
+        for _ in 0..2 {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(command) = commands.get(i) else { break };
+                let values = produce(command, scratch);
+                results.lock().unwrap().insert((*command).to_owned(), values);
+            });
+        }
+    });
+    results.into_inner().unwrap()
+}
+
+/// `line` with the figure `f` rewritten to `now`, in its marker and in the text before it
+/// (the first occurrence of the quoted value there).
+fn updated(line: &str, f: &Figure, now: &str) -> String {
+    let mut out = String::new();
+    let mut rest = line;
+    let mut index = 0;
+    while let Some(start) = rest.find(MARKER) {
+        let end = rest[start..].find("-->").map_or(rest.len(), |e| start + e + 3);
+        let (text, marker) = (&rest[..start], &rest[start..end]);
+        if index == f.marker {
+            out.push_str(&text.replacen(&f.quoted, now, 1));
+            let pair = format!("{}={}", f.key, f.quoted);
+            out.push_str(&marker.replacen(&pair, &format!("{}={now}", f.key), 1));
+        } else {
+            out.push_str(text);
+            out.push_str(marker);
+        }
+        rest = &rest[end..];
+        index += 1;
+    }
+    out.push_str(rest);
+    out
+}
+
 /// A small stable hash for scratch folder names.
 fn fnv(text: &str) -> u64 {
     text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
@@ -134,14 +205,41 @@ fn rendered(value: &serde_json::Value, quoted: &str) -> String {
 
 #[test]
 fn markers_parse() {
-    let (visible, command, pairs) =
-        parse_marker("gives 2.16 l/100 km <!-- figure: hevsim run | a=2.16 b=0.65 -->").unwrap();
-    assert_eq!((visible, command.as_str()), ("gives 2.16 l/100 km ", "hevsim run"));
-    assert_eq!(pairs, vec![("a".to_owned(), "2.16".to_owned()), ("b".to_owned(), "0.65".to_owned())]);
+    let pair = |k: &str, v: &str| (k.to_owned(), v.to_owned());
+    let markers = parse_markers("gives 2.16 l/100 km <!-- figure: hevsim run | a=2.16 b=0.65 -->");
+    let one = Marker {
+        text: "gives 2.16 l/100 km ".to_owned(),
+        command: "hevsim run".to_owned(),
+        pairs: vec![pair("a", "2.16"), pair("b", "0.65")],
+    };
+    assert_eq!(markers, vec![one]);
+    // A table row: each cell's figure before its own marker.
+    let row = r"| 1.5 <!-- figure: hevsim run \| x=1.5 --> | 12 <!-- figure: hevsim pcs \| n=12 --> |";
+    let markers = parse_markers(row);
+    assert_eq!(markers.len(), 2);
+    assert_eq!((markers[1].text.as_str(), markers[1].command.as_str()), (" | 12 ", "hevsim pcs"));
+    assert_eq!(markers[1].pairs, vec![pair("n", "12")]);
+    let f = |marker, key: &str, quoted: &str, command: &str| Figure {
+        file: PathBuf::new(),
+        line: 1,
+        marker,
+        command: command.to_owned(),
+        key: key.to_owned(),
+        quoted: quoted.to_owned(),
+    };
+    assert_eq!(
+        updated(row, &f(1, "n", "12", "hevsim pcs"), "13"),
+        r"| 1.5 <!-- figure: hevsim run \| x=1.5 --> | 13 <!-- figure: hevsim pcs \| n=13 --> |"
+    );
+    assert_eq!(
+        updated(row, &f(0, "x", "1.5", "hevsim run"), "1.25"),
+        r"| 1.25 <!-- figure: hevsim run \| x=1.25 --> | 12 <!-- figure: hevsim pcs \| n=12 --> |"
+    );
+    assert!(parse_markers("<!-- figure: hevsim run | a=1").is_empty(), "an unclosed marker");
+    assert!(parse_markers("no marker here").is_empty());
     assert_eq!(rendered(&serde_json::json!(4.4949), "4.49"), "4.49");
     assert_eq!(rendered(&serde_json::json!(3600.0), "3600"), "3600");
     assert_eq!(rendered(&serde_json::json!(true), "true"), "true");
-    assert!(parse_marker("no marker here").is_none());
 }
 
 #[test]
@@ -150,16 +248,21 @@ fn quoted_figures_are_what_the_code_produces() {
     assert!(figures.len() >= 5, "README and docs quote figures with markers: found {}", figures.len());
     let scratch = std::env::temp_dir().join(format!("hevsim-docs-figures-{}", std::process::id()));
     std::fs::create_dir_all(&scratch).unwrap();
-    let mut produced: BTreeMap<String, BTreeMap<String, serde_json::Value>> = BTreeMap::new();
+    let produced = produce_all(&figures, &scratch);
     let mut wrong = Vec::new();
     for f in &figures {
-        let values = produced.entry(f.command.clone()).or_insert_with(|| produce(&f.command, &scratch));
+        let values = &produced[&f.command];
         let where_ = format!("{}:{}", f.file.strip_prefix(root()).unwrap_or(&f.file).display(), f.line);
         let value = values.get(&f.key).unwrap_or_else(|| panic!("{where_}: '{}' gives no '{}'", f.command, f.key));
         let text = std::fs::read_to_string(&f.file).unwrap();
         let line = text.lines().nth(f.line - 1).unwrap();
-        let (visible, _, _) = parse_marker(line).unwrap();
-        assert!(visible.contains(&f.quoted), "{where_}: the marker's {}={} is not in the line's text", f.key, f.quoted);
+        let text_before = &parse_markers(line)[f.marker].text;
+        assert!(
+            text_before.contains(&f.quoted),
+            "{where_}: the marker's {}={} is not in the text before it",
+            f.key,
+            f.quoted
+        );
         let now = rendered(value, &f.quoted);
         if now != f.quoted {
             wrong.push((f.clone(), now, where_));
@@ -170,11 +273,7 @@ fn quoted_figures_are_what_the_code_produces() {
         for (f, now, _) in &wrong {
             let text = std::fs::read_to_string(&f.file).unwrap();
             let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
-            let line = &lines[f.line - 1];
-            let start = line.find(MARKER).unwrap();
-            let visible = line[..start].replacen(&f.quoted, now, 1);
-            let marker = line[start..].replacen(&format!("{}={}", f.key, f.quoted), &format!("{}={now}", f.key), 1);
-            lines[f.line - 1] = visible + &marker;
+            lines[f.line - 1] = updated(&lines[f.line - 1], f, now);
             let ending = if text.ends_with('\n') { "\n" } else { "" };
             std::fs::write(&f.file, lines.join("\n") + ending).unwrap();
         }

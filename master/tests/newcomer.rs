@@ -117,6 +117,13 @@ fn both_fmus_read_one_data_file() {
 fn style_under_strategy_0_is_a_warning() {
     // Item 3.
     let dir = scratch("style");
+    let help = hevsim(&["run", "--help"]);
+    let words: Vec<&str> = help.stdout.split_whitespace().collect();
+    assert!(
+        help.ok && words.join(" ").contains("Strategy 0 (the initial layout) has no driving styles"),
+        "{}",
+        help.stdout
+    );
     let r = hevsim(&["run", "--stop", "1", "--style", "sporty", "--out", dir.to_str().unwrap()]);
     assert!(r.ok, "{}", r.stderr);
     assert!(r.stderr.contains("warning: --style sporty is ignored: strategy 0"), "{}", r.stderr);
@@ -297,14 +304,37 @@ fn results_carry_the_cycle_and_the_ice_state_and_plot_draws_them() {
     }
     // The extra-high phase starts the ICE: every state but "stopping" at least; off first.
     assert!(states[0] > 0 && states[1] > 0 && states[2] > 0, "{states:?}");
-    // hevsim plot: two runs overlaid (the same run twice is enough to see two series).
+    // hevsim plot: two different runs overlaid (the same segment under strategy 1 eco).
+    let eco = dir.join("eco");
+    let r = hevsim(&[
+        "run",
+        "--cycle",
+        &cycle("wltc_3b_extra_high.csv"),
+        "--stop",
+        "120",
+        "--strategy",
+        "1",
+        "--style",
+        "eco",
+        "--out",
+        eco.to_str().unwrap(),
+    ]);
+    assert!(r.ok, "{}", r.stderr);
     let svg = dir.join("traces.svg");
     let o = out.to_str().unwrap();
-    let r = hevsim(&["plot", o, o, "--columns", "v_veh,soc,ice_phase", "--out", svg.to_str().unwrap()]);
+    let r =
+        hevsim(&["plot", o, eco.to_str().unwrap(), "--columns", "v_veh,soc,ice_phase", "--out", svg.to_str().unwrap()]);
     assert!(r.ok, "{}", r.stderr);
     let svg_text = std::fs::read_to_string(&svg).unwrap();
     assert!(svg_text.starts_with("<svg") && svg_text.contains("run v_cycle") && svg_text.contains("ice_phase"));
+    assert!(svg_text.contains("eco soc"), "the second run is in the legend");
     assert_eq!(svg_text.matches("<polyline").count(), 2 * 4, "v_veh, v_cycle, soc, ice_phase per run");
+    // The runs differ (strategy 1 runs the ICE elsewhere), the cycle's target speed does not:
+    // more than four distinct traces, fewer than eight.
+    let mut traces: Vec<&str> = svg_text.split("points=\"").skip(1).map(|p| p.split('"').next().unwrap()).collect();
+    traces.sort_unstable();
+    traces.dedup();
+    assert!((5..8).contains(&traces.len()), "{} distinct traces", traces.len());
     let r = hevsim(&["plot", o, "--columns", "nope"]);
     assert!(!r.ok && r.stderr.contains("no run has a column 'nope'"), "{}", r.stderr);
     std::fs::remove_dir_all(&dir).unwrap();

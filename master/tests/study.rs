@@ -195,3 +195,37 @@ fn every_run_is_written_and_the_component_proposal_uses_the_modified_data() {
     assert_eq!(n.len(), 2, "{row}");
     assert!(n[0] > n[1] + 300.0, "{row}");
 }
+
+/// Issue #19 item 6: the cycle table says whether each run followed its cycle, as the run's
+/// `summary.json` does, and a run that did not is named in a warning.
+#[test]
+fn the_cycle_table_carries_each_runs_cycle_followed_flag() {
+    let out = study();
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let header = md.lines().position(|l| l.starts_with("| cycle | layout | distance [km] |")).expect("the cycle table");
+    assert!(md.lines().nth(header).unwrap().ends_with("| cycle followed |"));
+    let rows: Vec<&str> = md.lines().skip(header + 2).take_while(|l| l.starts_with('|')).collect();
+    let cells: Vec<&str> = rows.iter().map(|r| r.trim_end_matches('|').rsplit('|').next().unwrap().trim()).collect();
+    let mut unfollowed_runs = Vec::new();
+    let mut cycle_runs = 0;
+    for entry in std::fs::read_dir(out.join("runs")).unwrap() {
+        let dir = entry.unwrap().path();
+        let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+        if !(name.starts_with("wltc-") || name.starts_with("long-")) {
+            continue;
+        }
+        cycle_runs += 1;
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+        let followed = json["cycle_followed"].as_bool().expect("a cycle run has cycle_followed");
+        if !followed {
+            unfollowed_runs.push(name);
+        }
+    }
+    assert_eq!(rows.len(), cycle_runs, "one table row per cycle run");
+    assert!(cells.iter().all(|c| *c == "yes" || *c == "**no**"), "{cells:?}");
+    assert_eq!(cells.iter().filter(|c| **c == "**no**").count(), unfollowed_runs.len());
+    for name in &unfollowed_runs {
+        assert!(md.contains(&format!("`{name}` (speed")), "the warning names {name}");
+    }
+}

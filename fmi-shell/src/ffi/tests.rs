@@ -16,8 +16,8 @@ use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use serde::{Deserialize, Serialize};
 
 use super::*;
-use crate::logger::{CallbackFunctions, Logger, Status};
 use crate::logger::CallbackLogger;
+use crate::logger::{CallbackFunctions, Logger, Status};
 use crate::variables::{real_var, Causality, RealVar, Variable};
 use crate::{description, Environment, FmuInfo, ModelError, Values};
 

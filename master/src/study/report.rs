@@ -137,13 +137,25 @@ pub(super) fn report_markdown(report: &StudyReport, results: &[RunResult], optio
     };
     section(&mut md, &|f| f.id.starts_with("Fig.") && (4..=19).contains(&fig_no(f)));
     md.push_str("## §4.3 Cycle comparison (Fig. 4.20–4.24)\n\n");
-    md.push_str("| cycle | layout | distance [km] | fuel [l] | fuel [l/100 km] | SOC-corrected [l/100 km] | SOC final | ICE starts | ICE on [s] | restarts < 2 s |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("| cycle | layout | distance [km] | fuel [l] | fuel [l/100 km] | SOC-corrected [l/100 km] | SOC final | ICE starts | ICE on [s] | restarts < 2 s | cycle followed |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let mut not_followed = Vec::new();
     for key in ["wltc", "long"] {
         for l in CYCLE_LAYOUTS {
             if let Some(r) = results.iter().find(|r| r.name == format!("{key}-{}", l.key)) {
                 let s = &r.summary;
+                let followed = match s.cycle_followed {
+                    Some(true) => "yes",
+                    Some(false) => {
+                        not_followed.push(format!(
+                            "`{}` (speed {:.2} m/s outside the band at {:.1} s)",
+                            r.name, s.speed_band_excess_max_mps, s.speed_band_excess_time_s
+                        ));
+                        "**no**"
+                    }
+                    None => "–",
+                };
                 md.push_str(&format!(
-                    "| {} | {} | {:.2} | {:.3} | {:.2} | {:.2} | {:.3} | {} | {:.0} | {} |\n",
+                    "| {} | {} | {:.2} | {:.3} | {:.2} | {:.2} | {:.3} | {} | {:.0} | {} | {followed} |\n",
                     s.cycle,
                     l.label,
                     s.distance_m / 1e3,
@@ -159,6 +171,13 @@ pub(super) fn report_markdown(report: &StudyReport, results: &[RunResult], optio
         }
     }
     md.push('\n');
+    if !not_followed.is_empty() {
+        md.push_str(&format!(
+            "**Warning:** the vehicle did not follow the cycle ({}) in {}: their fuel is not the cycle's fuel.\n\n",
+            results.first().map_or("", |r| r.summary.cycle_band.as_str()),
+            not_followed.join(", ")
+        ));
+    }
     section(&mut md, &|f| f.id.starts_with("Fig.") && fig_no(f) >= 20);
     md.push_str("## §4.4 Component proposal (Table 4.1)\n\n");
     md.push_str(
