@@ -202,7 +202,7 @@ fn kick(strategy: &Strategy, pedal: &dyn Fn(f64) -> f64, duration: f64) -> (Opti
         if start.is_none() && out.ice_state == IceState::Starting {
             start = Some(ps.v);
         }
-        let w_em = plant.em_to_wheel * ps.omega_front;
+        let w_em = plant.outputs(&ps, false).w_em;
         p_max = p_max.max(ps.last.t_em * w_em);
         w_max = w_max.max(w_em / RPM);
         if k % 100 == 0 {

@@ -360,6 +360,21 @@ impl Strategy {
         self
     }
 
+    /// The same strategy for a discharge planned down to SOC_min: when `follows_a_plan` (strategy
+    /// 2 following the PCS schedule) or under the CD-CS reference (`charge_depleting`, which
+    /// sustains its own target below the guard's default), the CCU's low-SOC guard (ICE forced
+    /// on) moves down to the battery's SOC_min with the same hysteresis band. The plan (or the
+    /// reference's target) decides when the ICE charges; the guard stays a safety net, not a
+    /// second plan.
+    pub fn with_planned_discharge(mut self, follows_a_plan: bool) -> Self {
+        if follows_a_plan || self.charge_depleting {
+            let band = self.ice.soc_force_release - self.ice.soc_force_on;
+            self.ice.soc_force_on = self.limits.soc_min;
+            self.ice.soc_force_release = self.limits.soc_min + band;
+        }
+        self
+    }
+
     /// Charging power the ICE adds to the electrical demand in series and parallel mode [W]
     /// (< 0: the battery supports): the free eCVT engine of the initial layout charges up to
     /// the battery's charge window `window_charge` (< 0) less `initial_charge_margin` (none
@@ -976,5 +991,24 @@ mod tests {
         assert_eq!(first_state(&depleting, 0.43), IceState::Off);
         assert_eq!(first_state(&depleting, 0.41), IceState::Starting);
         assert_eq!(first_state(&base, 0.41), IceState::Starting);
+    }
+
+    /// A planned discharge (PCS followed, or the CD-CS reference) moves the low-SOC guard
+    /// down to SOC_min with its hysteresis band; otherwise the guard stays where the data
+    /// put it.
+    #[test]
+    fn a_planned_discharge_moves_the_low_soc_guard_to_soc_min() {
+        let base = strategy();
+        let (on, release) = (base.ice.soc_force_on, base.ice.soc_force_release);
+        assert!(on > base.limits.soc_min, "the default guard lies above SOC_min");
+        let unplanned = base.clone().with_planned_discharge(false);
+        assert_eq!((unplanned.ice.soc_force_on, unplanned.ice.soc_force_release), (on, release));
+        for planned in [
+            base.clone().with_planned_discharge(true),
+            Strategy { charge_depleting: true, ..base.clone() }.with_planned_discharge(false),
+        ] {
+            assert_eq!(planned.ice.soc_force_on, base.limits.soc_min);
+            assert!((planned.ice.soc_force_release - planned.ice.soc_force_on - (release - on)).abs() < 1e-15);
+        }
     }
 }

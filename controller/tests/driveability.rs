@@ -297,7 +297,7 @@ fn manoeuvre(layout: Layout, pedal: impl Fn(f64) -> f64, duration: f64) -> (Vec<
         if start.is_none() && out.ice_state == IceState::Starting {
             start = Some(ps.v);
         }
-        let w_em = plant.em_to_wheel * ps.omega_front;
+        let w_em = plant.outputs(&ps, false).w_em;
         p_em_max = p_em_max.max(out.em_torque_dem * w_em);
         if k % 100 == 0 {
             trace.push(ps.v);

@@ -5,12 +5,11 @@
 //! Strategy 0 (the rule-based initial layout) and strategy 1 (the driveability controller)
 //! are the operating strategy of the plain-Rust crate `hev_controller`, which this crate
 //! maps onto the FMU variables. Strategy 2 adds the predictive charging strategy of crate
-//! `hev_pcs` ([`pcs`]): the DP over `pcs_cycle_file` is solved when the FMU is configured
+//! `hev_pcs` (`hev_pcs::Follower`): the DP over `pcs_cycle_file` is solved when the FMU is configured
 //! and initialised, and its policy gives the ICE request at run time (`pcs_ice_on`,
 //! `pcs_soc_plan`). `style` = `style_fixed` when `style_mode` = 1, else the classifier's
 //! (0.5 for the first 60 s; reported in every strategy, used by strategies 1 and 2).
 
-pub mod pcs;
 pub mod variables;
 
 use fmi_shell::{Environment, FmuInfo, Logger, Model, ModelError, Values};
@@ -18,7 +17,8 @@ use hev_controller::{Inputs, Outputs, Strategy, StrategyState};
 use hev_data::VehicleData;
 use serde::{Deserialize, Serialize};
 
-use crate::pcs::{Pcs, PcsRun};
+use hev_pcs::{Follower, FollowerState};
+
 use crate::variables::*;
 
 /// The controller configured from its parameters and data file.
@@ -35,7 +35,7 @@ pub struct Hcu {
     /// The operating strategy (strategy 0, or 1 and 2 with the driveability controller).
     pub controller: Strategy,
     /// The solved predictive charging strategy (strategy 2).
-    pub pcs: Option<Pcs>,
+    pub pcs: Option<Follower>,
 }
 
 /// The controller's dynamic state.
@@ -46,7 +46,7 @@ pub struct HcuState {
     /// The operating strategy's memory.
     pub strategy: StrategyState,
     /// The PCS schedule's memory (strategy 2).
-    pub pcs: Option<PcsRun>,
+    pub pcs: Option<FollowerState>,
 }
 
 /// Style the classifier reports before its first evaluation (thesis §3.3.1: 0.5 for the
@@ -152,7 +152,7 @@ impl Model for Hcu {
         let strategy = values[STRATEGY];
         let pcs = if strategy == 2 {
             let style = style_fixed.unwrap_or(STYLE_DEFAULT);
-            let p = Pcs::configure(
+            let p = Follower::configure(
                 &data,
                 &values[PCS_CYCLE_FILE],
                 values[PCS_SOC_GRID],
@@ -176,16 +176,7 @@ impl Model for Hcu {
         if values[SOC_TARGET] > 0.0 {
             controller = controller.with_soc_target(values[SOC_TARGET]);
         }
-        if pcs.is_some() || controller.charge_depleting {
-            // The schedule plans the SOC down to SOC_min itself (and its policy switches the
-            // ICE on before the window is left), so the CCU's low-SOC guard moves down to
-            // SOC_min with the same hysteresis: a safety net, not a second plan. The same for
-            // the CD-CS reference, which sustains its own target (the PCS's final SOC, below
-            // the guard's default).
-            let band = controller.ice.soc_force_release - controller.ice.soc_force_on;
-            controller.ice.soc_force_on = data.battery.soc_min.value;
-            controller.ice.soc_force_release = data.battery.soc_min.value + band;
-        }
+        let controller = controller.with_planned_discharge(pcs.is_some());
         Ok(Hcu {
             pcs,
             controller,

@@ -57,31 +57,6 @@ impl Vehicle {
     }
 }
 
-/// The values of the `ice_phase` output (named apart from the HCU's `ice_state`, its start/stop state machine, so that results.csv has one column per name).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum IceStateOutput {
-    Off = 0,
-    Starting = 1,
-    Running = 2,
-    Stopping = 3,
-}
-
-impl IceStateOutput {
-    /// The ICE's state from the ignition command, the engine's `running` flag (ignition on
-    /// and ω ≥ ω_tow at the last step) and the crankshaft speed: at rest means below the
-    /// speed under which the drag is regularised to zero
-    /// ([`hev_plant::components::ice::DRAG_SPEED_REGULARISATION`]).
-    pub fn of(ignition: bool, running: bool, omega_ice: f64) -> Self {
-        let turning = omega_ice.abs() >= hev_plant::components::ice::DRAG_SPEED_REGULARISATION;
-        match (ignition, running, turning) {
-            (true, true, _) => IceStateOutput::Running,
-            (true, false, _) => IceStateOutput::Starting,
-            (false, _, true) => IceStateOutput::Stopping,
-            (false, _, false) => IceStateOutput::Off,
-        }
-    }
-}
-
 /// The plant inputs from the FMU's input variables.
 fn inputs(io: &Values) -> PlantInputs {
     PlantInputs {
@@ -99,35 +74,35 @@ fn inputs(io: &Values) -> PlantInputs {
 }
 
 impl Vehicle {
-    /// Writes every output variable from the plant state.
+    /// Writes every output variable: the plant's outputs after the step that had the
+    /// ignition command `io[ICE_ON]`.
     fn write_outputs(&self, s: &PlantState, io: &mut Values) {
-        let p = &self.plant;
-        let last = &s.last;
-        io[PEDAL_ACC] = last.pedal_acc;
-        io[PEDAL_BRAKE] = last.pedal_brake;
-        io[V_VEH] = s.v;
-        io[A_VEH] = last.a_veh;
-        io[DISTANCE] = s.distance;
-        io[W_ICE] = s.omega_ice;
-        io[W_EG] = p.eg_ratio * s.omega_ice;
-        io[W_EM] = p.em_to_wheel * s.omega_front;
-        io[T_ICE] = last.t_ice;
-        io[T_EG] = last.t_eg;
-        io[T_EM] = last.t_em;
-        io[SOC] = s.battery.soc;
-        io[U_BAT] = last.u_bat;
-        io[I_BAT] = last.i_bat;
-        io[P_BAT] = last.p_bat;
-        io[TEMP_BAT] = s.battery.temp;
-        io[FUEL_RATE] = last.fuel_rate;
-        io[FUEL_MASS] = s.fuel_mass;
-        io[CLUTCH_LOCKED] = s.clutch.locked;
-        io[A_SEAT_X] = last.a_seat_x;
-        io[A_SEAT_Z] = last.a_seat_z;
-        io[PITCH] = s.chassis.pitch;
-        io[SLIP_FRONT] = last.slip_front;
-        io[SLIP_REAR] = last.slip_rear;
-        io[ICE_PHASE] = IceStateOutput::of(io[ICE_ON], s.ice.running, s.omega_ice) as i32;
+        let o = self.plant.outputs(s, io[ICE_ON]);
+        io[PEDAL_ACC] = o.pedal_acc;
+        io[PEDAL_BRAKE] = o.pedal_brake;
+        io[V_VEH] = o.v_veh;
+        io[A_VEH] = o.a_veh;
+        io[DISTANCE] = o.distance;
+        io[W_ICE] = o.w_ice;
+        io[W_EG] = o.w_eg;
+        io[W_EM] = o.w_em;
+        io[T_ICE] = o.t_ice;
+        io[T_EG] = o.t_eg;
+        io[T_EM] = o.t_em;
+        io[SOC] = o.soc;
+        io[U_BAT] = o.u_bat;
+        io[I_BAT] = o.i_bat;
+        io[P_BAT] = o.p_bat;
+        io[TEMP_BAT] = o.temp_bat;
+        io[FUEL_RATE] = o.fuel_rate;
+        io[FUEL_MASS] = o.fuel_mass;
+        io[CLUTCH_LOCKED] = o.clutch_locked;
+        io[A_SEAT_X] = o.a_seat_x;
+        io[A_SEAT_Z] = o.a_seat_z;
+        io[PITCH] = o.pitch;
+        io[SLIP_FRONT] = o.slip_front;
+        io[SLIP_REAR] = o.slip_rear;
+        io[ICE_PHASE] = o.ice_phase as i32;
     }
 }
 
@@ -200,21 +175,3 @@ impl Model for Vehicle {
 
 fmi_shell::export_fmu!(Vehicle);
 fmi_shell::export_fmi3!(Vehicle);
-
-#[cfg(test)]
-mod tests {
-    use super::IceStateOutput::{self, *};
-
-    #[test]
-    fn ice_state_from_ignition_running_and_speed() {
-        // Ignition on: cranked below the tow speed, then running.
-        assert_eq!(IceStateOutput::of(true, false, 0.0), Starting);
-        assert_eq!(IceStateOutput::of(true, false, 50.0), Starting);
-        assert_eq!(IceStateOutput::of(true, true, 120.0), Running);
-        // Ignition off: spinning down until at rest (below the drag regularisation speed).
-        assert_eq!(IceStateOutput::of(false, true, 100.0), Stopping);
-        assert_eq!(IceStateOutput::of(false, false, 2.5), Stopping);
-        assert_eq!(IceStateOutput::of(false, false, 1.0), Off);
-        assert_eq!([Off as i32, Starting as i32, Running as i32, Stopping as i32], [0, 1, 2, 3]);
-    }
-}

@@ -6,6 +6,8 @@
 //!   schedule;
 //! - [`dp`]: the dynamic-programming solver (3.81)–(3.88);
 //! - [`plan_cycle`]: both in one call, with the `[pcs]` defaults;
+//! - [`follower`]: the solved DP followed at run time at the measured SOC, as the HCU does
+//!   under strategy 2 ([`Follower`], [`FollowerState`]);
 //! - [`verdict`], [`plan_cycle_verdict`], [`forward_with_verdict`]: the one verdict on a
 //!   plan that `hevsim pcs` and the HCU give: a final SOC the cycle allows but outside the
 //!   target window is a warning naming the reachable end and the option that would reach
@@ -20,10 +22,12 @@
 
 pub mod dp;
 pub mod error;
+pub mod follower;
 pub mod quasistatic;
 
 pub use dp::{solve, Decision, DpOptions, DpSolver, PcsPlan, MAX_COST_TO_GO};
 pub use error::PcsError;
+pub use follower::{Follower, FollowerState};
 pub use quasistatic::{CycleProfile, EcvtOptimal, EngineSpeedLine, QuasistaticModel, StepPoint, StyleLine, Trajectory};
 
 use hev_cycle::Cycle;

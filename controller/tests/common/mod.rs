@@ -22,18 +22,20 @@ pub fn cycle(file: &str) -> Cycle {
 /// The controller's inputs from the plant's state after its last step (the driver model's
 /// pedals, the sensors) and the legal speed limit `v_limit`.
 pub fn controller_inputs(plant: &Plant, ps: &PlantState, v_limit: f64) -> Inputs {
+    // The ignition only sets `ice_phase`, which the controller does not read.
+    let o = plant.outputs(ps, false);
     Inputs {
-        pedal_acc: ps.last.pedal_acc,
-        pedal_brake: ps.last.pedal_brake,
-        v_veh: ps.v,
-        a_veh: ps.last.a_veh,
-        w_ice: ps.omega_ice,
-        w_em: plant.em_to_wheel * ps.omega_front,
-        soc: ps.battery.soc,
-        u_bat: ps.last.u_bat,
-        i_bat: ps.last.i_bat,
-        p_bat: ps.last.p_bat,
-        temp_bat: ps.battery.temp,
+        pedal_acc: o.pedal_acc,
+        pedal_brake: o.pedal_brake,
+        v_veh: o.v_veh,
+        a_veh: o.a_veh,
+        w_ice: o.w_ice,
+        w_em: o.w_em,
+        soc: o.soc,
+        u_bat: o.u_bat,
+        i_bat: o.i_bat,
+        p_bat: o.p_bat,
+        temp_bat: o.temp_bat,
         v_limit,
     }
 }

@@ -1,6 +1,8 @@
-//! The predictive charging strategy inside the HCU (strategy 2, thesis §3.4, SPEC §5).
+//! The predictive charging strategy followed at run time, as the HCU does (strategy 2,
+//! thesis §3.4, SPEC §5): the solved DP of one cycle ([`Follower`]) and its run-time memory
+//! ([`FollowerState`], part of the HCU's FMU state).
 //!
-//! - Configuration (parameters known): the cycle `pcs_cycle_file` is read, precalculated
+//! - Configuration (parameters known): the cycle (the HCU's `pcs_cycle_file`) is read, precalculated
 //!   with the quasistatic model and the style's engine-speed line (the fixed style, or the
 //!   classifier's default 0.5 when the style is classified), and the backward recursion of
 //!   the DP is run once (`hev_pcs::DpSolver::backward`): the cost-to-go J_k(χ) of every
@@ -13,16 +15,17 @@
 //!   at the *measured* SOC χ (`DpSolver::decide`), so that the schedule corrects the
 //!   difference between the quasistatic model and the vehicle instead of drifting from the
 //!   plan; output `pcs_ice_on`. The operating strategy takes ζ as its ICE request with the
-//!   CCU's safety rules on top (`Strategy::step_planned`).
+//!   CCU's safety rules on top (`hev_controller::Strategy::step_planned`).
 
 use hev_cycle::Cycle;
 use hev_data::VehicleData;
-use hev_pcs::{CycleProfile, DpOptions, DpSolver, QuasistaticModel, StyleLine};
 use serde::{Deserialize, Serialize};
+
+use crate::{CycleProfile, DpOptions, DpSolver, QuasistaticModel, StyleLine};
 
 /// The solved DP of one cycle: everything the run-time policy needs.
 #[derive(Clone, Debug)]
-pub struct Pcs {
+pub struct Follower {
     pub model: QuasistaticModel,
     pub profile: CycleProfile,
     pub solver: DpSolver,
@@ -33,7 +36,7 @@ pub struct Pcs {
 
 /// Run-time memory of the schedule (part of the HCU's FMU state).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct PcsRun {
+pub struct FollowerState {
     /// Planned SOC at the start of each PCS step and after the last.
     pub plan_soc: Vec<f64>,
     /// Start time of the schedule [s] (the FMU's start time).
@@ -44,7 +47,7 @@ pub struct PcsRun {
     pub ice_on: bool,
 }
 
-impl Pcs {
+impl Follower {
     /// Reads the cycle, precalculates it and runs the backward recursion.
     pub fn configure(
         data: &VehicleData,
@@ -53,7 +56,7 @@ impl Pcs {
         soc_final: f64,
         dt: f64,
         style: f64,
-    ) -> Result<Pcs, String> {
+    ) -> Result<Follower, String> {
         if cycle_file.trim().is_empty() {
             return Err("strategy 2 (predictive charging) needs the drive cycle: set pcs_cycle_file to a cycle CSV \
                         (hevsim run --strategy 2 --cycle FILE sets it)"
@@ -71,27 +74,27 @@ impl Pcs {
         options.accept_higher_final_soc = true;
         let mut solver = DpSolver::new(profile.len(), grid, options.layers(&model)).map_err(|e| format!("PCS: {e}"))?;
         solver.backward(&model, &profile, &options).map_err(|e| format!("PCS: {e}"))?;
-        Ok(Pcs { model, profile, solver, options, cycle_name: cycle.name().to_owned() })
+        Ok(Follower { model, profile, solver, options, cycle_name: cycle.name().to_owned() })
     }
 
     /// The forward pass from the actual `soc` at `t0`: the run-time memory with the planned
     /// SOC, the plan's first decision, and the verdict's warning when the final SOC misses
     /// the target window.
-    pub fn plan(&self, soc: f64, t0: f64) -> Result<(PcsRun, bool, Option<String>), String> {
+    pub fn plan(&self, soc: f64, t0: f64) -> Result<(FollowerState, bool, Option<String>), String> {
         let mut options = self.options.clone();
         options.soc_init = soc;
         let (plan, verdict) =
-            hev_pcs::forward_with_verdict(&self.solver, &self.model, &self.profile, &options, &hev_pcs::HCU_OPTIONS)
+            crate::forward_with_verdict(&self.solver, &self.model, &self.profile, &options, &crate::HCU_OPTIONS)
                 .map_err(|e| format!("PCS over '{}' from SOC {soc}: {e}", self.cycle_name))?;
         let warning = verdict.map(|w| format!("PCS over '{}': {w}", self.cycle_name));
         let first = plan.schedule.first().copied().unwrap_or(false);
-        Ok((PcsRun { plan_soc: plan.soc, t0, step: None, ice_on: options.ice_initially_on }, first, warning))
+        Ok((FollowerState { plan_soc: plan.soc, t0, step: None, ice_on: options.ice_initially_on }, first, warning))
     }
 
     /// The decision ζ for time `t` at the measured `soc` (taken once per PCS step), and the
     /// planned SOC at `t` (linear within the step). After the end of the cycle: off, and
     /// the plan's final SOC.
-    pub fn follow(&self, run: &mut PcsRun, t: f64, soc: f64) -> (bool, f64) {
+    pub fn follow(&self, run: &mut FollowerState, t: f64, soc: f64) -> (bool, f64) {
         let dt = self.profile.dt;
         let u = ((t - run.t0) / dt + 1e-9).max(0.0);
         let k = u.floor() as u64;
