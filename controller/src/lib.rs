@@ -27,7 +27,7 @@ pub mod strategy;
 
 pub use ccu::IceState;
 pub use pedal_map::MapMode;
-pub use strategy::{Inputs, Mode, Outputs, Strategy, StrategyState};
+pub use strategy::{Inputs, Mode, Outputs, Strategy, StrategyLayout, StrategyState};
 
 /// `x` if finite, else `fallback`.
 pub(crate) fn finite_or(x: f64, fallback: f64) -> f64 {

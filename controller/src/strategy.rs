@@ -181,8 +181,8 @@ pub struct Strategy {
     pub sync_tolerance: f64,
     pub lock_slip: f64,
     pub lock_time: f64,
-    /// 0: the initial layout (strategy 0); 1: the driveability controller (strategy 1).
-    pub layout: u8,
+    /// The initial layout (strategy 0) or the driveability controller (strategies 1 and 2).
+    pub layout: StrategyLayout,
     /// The initial layout's ICE power rule (`[strategy].initial_layout_rule`).
     pub initial_rule: InitialRule,
     /// The free eCVT engine charges up to the charge window less this [W].
@@ -197,6 +197,15 @@ pub struct Strategy {
     pub classifier: Classifier,
     pub engine_speed: EngineSpeed,
     pub pedal_response: PedalResponse,
+}
+
+/// Which operating strategy of the thesis runs: its initial rule-based layout (§3.2,
+/// SPEC §5 strategy 0) or the driveability controller on top of it (§3.3, strategies 1 and
+/// 2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StrategyLayout {
+    Initial,
+    Driveability,
 }
 
 /// The initial layout's ICE power rule in series and parallel mode.
@@ -319,7 +328,7 @@ impl Strategy {
             sync_tolerance: s.clutch_sync_tolerance.value,
             lock_slip: s.clutch_lock_slip.value,
             lock_time: s.clutch_lock_time.value,
-            layout: 0,
+            layout: StrategyLayout::Initial,
             initial_rule,
             initial_charge_margin: s.initial_charge_margin.value,
             min_off_time_initial,
@@ -334,7 +343,7 @@ impl Strategy {
 
     /// The same strategy with the driveability controller (strategy 1 of SPEC §5) on or off.
     pub fn with_driveability(mut self, on: bool) -> Self {
-        self.layout = u8::from(on);
+        self.layout = if on { StrategyLayout::Driveability } else { StrategyLayout::Initial };
         self.ice.min_off_time = if on { self.min_off_time_driveability } else { self.min_off_time_initial };
         self
     }
@@ -346,7 +355,7 @@ impl Strategy {
             InitialRule::FreeEcvt => self.min_off_time_free,
             InitialRule::LoadFollowing => self.min_off_time_driveability,
         };
-        let on = self.layout == 1;
+        let on = self.layout == StrategyLayout::Driveability;
         self.with_driveability(on)
     }
 
@@ -381,7 +390,7 @@ impl Strategy {
     /// while braking or standing); the load-following rule and strategies 1/2 sustain the
     /// SOC ([`Self::charge_power`]).
     pub fn charge_request(&self, soc: f64, window_charge: f64, driving: bool) -> f64 {
-        if self.layout == 0 && self.initial_rule == InitialRule::FreeEcvt {
+        if self.layout == StrategyLayout::Initial && self.initial_rule == InitialRule::FreeEcvt {
             if driving {
                 (-window_charge - self.initial_charge_margin).max(0.0)
             } else {
@@ -440,6 +449,29 @@ impl Strategy {
     /// (forced on near SOC_min, no ICE at SOC_max) and the minimum off time.
     /// `None` is [`Self::step`].
     pub fn step_planned(&self, st: &mut StrategyState, input: &Inputs, h: f64, plan: Option<bool>) -> Outputs {
+        let d = self.demand(st, input, h);
+        let ice_state = self.ice_machine_step(st, &d, input, plan);
+        self.clutch_step(st, &d, ice_state);
+        let power = self.ice_power(st, &d, ice_state);
+        let mut out = Outputs { window: d.window, em_torque_request: d.em_request, ice_state, ..Outputs::default() };
+        let ice_torque_to_wheels = self.ice_and_eg_commands(st, &d, ice_state, &power, plan, &mut out);
+        self.within_battery_window(st, &d, ice_state, ice_torque_to_wheels, &mut out);
+        // Torque estimates (the machines' first-order lags).
+        st.em_torque_estimate +=
+            lag_factor(d.h, self.em.torque_time_constant.value) * (out.em_torque_dem - st.em_torque_estimate);
+        st.eg_torque_estimate +=
+            lag_factor(d.h, self.eg.torque_time_constant.value) * (out.eg_torque_dem - st.eg_torque_estimate);
+        out.mode = self.mode(st, &d, ice_state, &out);
+        out.style = d.style;
+        st.last = out;
+        out
+    }
+
+    /// Stages 0–3 of a step: the inputs made finite, the driving style (every strategy
+    /// reports it; strategies 1 and 2 use it), the pedal interpreted (adapted by the pedal
+    /// response, Fig. 3.37, under the driveability controller), the mode map and the
+    /// battery's power window.
+    fn demand(&self, st: &mut StrategyState, input: &Inputs, h: f64) -> Demand {
         let h = finite_or(h, 0.0).max(0.0);
         let pedal_acc = finite_or(input.pedal_acc, 0.0).clamp(0.0, 1.0);
         let pedal_brake = finite_or(input.pedal_brake, 0.0).clamp(0.0, 1.0);
@@ -450,11 +482,11 @@ impl Strategy {
         let u_bat = finite_or(input.u_bat, 0.0).max(1.0);
         let w_eg = self.ecvt.eg_ratio * w_ice;
 
-        // 0. Driving style (every strategy reports it; only strategy 1 uses it).
+        // 0. Driving style.
         let style_classified =
             self.classifier.step(&mut st.classifier, v, finite_or(input.a_veh, 0.0), finite_or(input.v_limit, 0.0), h);
         let style = self.style_fixed.unwrap_or(style_classified);
-        let driveability = self.layout == 1;
+        let driveability = self.layout == StrategyLayout::Driveability;
         // Full load (the driver's pedal at the kickdown switch): the same for every style —
         // the ICE runs free on the eCVT line for the most power, as in strategy 0.
         let full_load = pedal_acc > self.ice.p_kickdown;
@@ -472,9 +504,33 @@ impl Strategy {
 
         // 3. Battery window.
         let window = self.limits.window(soc, finite_or(input.temp_bat, 25.0));
-
-        // 4. ICE start/stop machine.
         let p_em_request = electrical_power(&self.em, w_em, em_request);
+        Demand {
+            h,
+            pedal_acc,
+            pedal_brake,
+            v,
+            w_em,
+            w_ice,
+            w_eg,
+            soc,
+            u_bat,
+            style,
+            driveability,
+            full_load,
+            braking,
+            standstill,
+            em_request,
+            p_em_request,
+            map_mode,
+            window,
+        }
+    }
+
+    /// Stage 4: the ICE start/stop machine (TC1–TC6) on the demand, with the mode map's ICE
+    /// request or the PCS's plan ζ; a start resets the eCVT's speed controller.
+    fn ice_machine_step(&self, st: &mut StrategyState, d: &Demand, input: &Inputs, plan: Option<bool>) -> IceState {
+        let Demand { pedal_acc, pedal_brake, w_ice, soc, u_bat, braking, standstill, map_mode, p_em_request, .. } = *d;
         let signals = Signals {
             p_em: p_em_request,
             i_em: p_em_request / u_bat,
@@ -493,14 +549,19 @@ impl Strategy {
         };
         let requests =
             Requests { map: map_request, forbidden: soc >= self.soc_max, scheduled_off: plan == Some(false) };
-        let planned_on = plan == Some(true);
         let previous = st.ice.state;
-        let ice_state = self.ice.step(&mut st.ice, &signals, &requests, soc, h);
+        let ice_state = self.ice.step(&mut st.ice, &signals, &requests, soc, d.h);
         if ice_state != previous && ice_state.running() && !previous.running() {
             self.ecvt.reset(&mut st.ecvt, w_ice);
         }
+        ice_state
+    }
 
-        // 5. ICE, EG and clutch.
+    /// Stage 5a: the lock-up clutch's phase (open, synchronising, closing, locked) for
+    /// parallel mode, its lock timer, and the eCVT's speed reference taken over when
+    /// parallel mode ends.
+    fn clutch_step(&self, st: &mut StrategyState, d: &Demand, ice_state: IceState) {
+        let Demand { w_em, w_ice, braking, map_mode, h, .. } = *d;
         let w_clutch = self.clutch_per_em * w_em;
         let want_parallel = map_mode == MapMode::Parallel && !braking && ice_state.running();
         st.clutch = if !want_parallel {
@@ -523,8 +584,14 @@ impl Strategy {
             // Leaving parallel: the EG takes the speed over from the current speed.
             self.ecvt.reset(&mut st.ecvt, w_ice);
         }
+    }
 
-        // ICE power demand (series): EM + auxiliaries + charging, filtered, with floors.
+    /// Stage 5b: the ICE power demand in series mode — EM + auxiliaries + charging, through
+    /// the EG's efficiency at that point of the eCVT line, filtered, between the floor that
+    /// keeps the battery within its discharge limit and the ceiling of its charge limit and
+    /// the rated power.
+    fn ice_power(&self, st: &mut StrategyState, d: &Demand, ice_state: IceState) -> IcePower {
+        let Demand { soc, braking, standstill, window, p_em_request, h, .. } = *d;
         let p_em_drive = if braking || standstill { 0.0 } else { p_em_request.max(0.0) };
         let p_charge_request = self.charge_request(soc, window.charge, !braking && !standstill);
         let p_el_demand = p_em_drive + self.auxiliary_power + p_charge_request;
@@ -550,8 +617,40 @@ impl Strategy {
         let p_rated = self.ecvt.rated_power();
         let p_min_running = if braking || standstill { 0.0 } else { self.ice_power_min };
         let p_ice = st.p_ice_filtered.max(p_min_running).min(p_ceiling).max(p_floor).min(p_rated);
+        IcePower { p_charge_request, p_floor, p_ceiling, p_ice }
+    }
 
-        let mut out = Outputs { window, em_torque_request: em_request, ice_state, ..Outputs::default() };
+    /// Stage 5c: the ICE pedal, the EG torque and the clutch command for the ICE's state —
+    /// cranking, stopping, and running: parallel (clutch locked), synchronising, series on
+    /// the driveability controller's engine-speed line (§3.3.2) or the initial layout's
+    /// eCVT point. Returns the ICE torque at the clutch in parallel mode [N·m].
+    fn ice_and_eg_commands(
+        &self,
+        st: &mut StrategyState,
+        d: &Demand,
+        ice_state: IceState,
+        power: &IcePower,
+        plan: Option<bool>,
+        out: &mut Outputs,
+    ) -> f64 {
+        let Demand {
+            v,
+            w_em,
+            w_ice,
+            w_eg,
+            style,
+            driveability,
+            full_load,
+            braking,
+            standstill,
+            em_request,
+            window,
+            h,
+            ..
+        } = *d;
+        let IcePower { p_charge_request, p_floor, p_ceiling, p_ice } = *power;
+        let planned_on = plan == Some(true);
+        let w_clutch = self.clutch_per_em * w_em;
         let mut ice_torque_to_wheels = 0.0; // ICE torque at the clutch in parallel [N·m]
         match ice_state {
             IceState::Off => {
@@ -671,9 +770,35 @@ impl Strategy {
                 }
             }
         }
+        ice_torque_to_wheels
+    }
 
-        // 6. Torques within the battery window: P_EM + P_EG + P_aux ∈ [charge, discharge],
-        // on the commands (both machines follow their commands with the same kind of lag).
+    /// Stage 6: the EM torque (recuperation split while braking, the request less the ICE's
+    /// share in parallel, the feed-forward p_EM limit (3.73)–(3.78) under the driveability
+    /// controller) and the EG torque within the battery window P_EM + P_EG + P_aux ∈
+    /// [charge, discharge], on the commands; then the friction brake's share.
+    fn within_battery_window(
+        &self,
+        st: &mut StrategyState,
+        d: &Demand,
+        ice_state: IceState,
+        ice_torque_to_wheels: f64,
+        out: &mut Outputs,
+    ) {
+        let Demand {
+            pedal_brake,
+            v,
+            w_em,
+            w_eg,
+            u_bat,
+            driveability,
+            braking,
+            standstill,
+            em_request,
+            window,
+            w_ice,
+            ..
+        } = *d;
         let em_limit = self.em.torque_limit(w_em);
         let total_brake = self.braking.total_torque(pedal_brake);
         let em_wanted = if braking {
@@ -741,14 +866,13 @@ impl Strategy {
         } else {
             total_brake
         };
+    }
 
-        // Torque estimates (the machines' first-order lags).
-        st.em_torque_estimate +=
-            lag_factor(h, self.em.torque_time_constant.value) * (out.em_torque_dem - st.em_torque_estimate);
-        st.eg_torque_estimate +=
-            lag_factor(h, self.eg.torque_time_constant.value) * (out.eg_torque_dem - st.eg_torque_estimate);
-
-        out.mode = if standstill && !out.ice_on {
+    /// The operating mode reported for the step (standstill, recuperation, parallel, series,
+    /// electric).
+    fn mode(&self, st: &StrategyState, d: &Demand, ice_state: IceState, out: &Outputs) -> Mode {
+        let Demand { v, braking, standstill, .. } = *d;
+        if standstill && !out.ice_on {
             Mode::Standstill
         } else if braking && v > self.standstill_speed {
             Mode::Recuperation
@@ -760,11 +884,54 @@ impl Strategy {
             Mode::Standstill
         } else {
             Mode::Electric
-        };
-        out.style = style;
-        st.last = out;
-        out
+        }
     }
+}
+
+/// The driver's demand and the vehicle's state as one step of the strategy sees them: the
+/// inputs made finite, the pedal interpreted, the mode map's mode and the battery window
+/// (stages 0–3 of [`Strategy::step_planned`]).
+#[derive(Clone, Copy, Debug)]
+struct Demand {
+    /// Step length [s].
+    h: f64,
+    /// Accelerator pedal after the pedal response adaptation, brake pedal [1].
+    pedal_acc: f64,
+    pedal_brake: f64,
+    /// Vehicle speed [m/s]; EM, ICE and EG speeds [rad/s].
+    v: f64,
+    w_em: f64,
+    w_ice: f64,
+    w_eg: f64,
+    soc: f64,
+    /// Battery voltage [V] (at least 1 V).
+    u_bat: f64,
+    /// Driving style used (fixed or classified), 0 eco … 1 sporty.
+    style: f64,
+    /// The driveability controller runs (strategies 1 and 2).
+    driveability: bool,
+    /// The pedal is beyond the kickdown point.
+    full_load: bool,
+    braking: bool,
+    standstill: bool,
+    /// EM torque the pedal map asks for [N·m] and its electrical power [W].
+    em_request: f64,
+    p_em_request: f64,
+    map_mode: MapMode,
+    window: PowerWindow,
+}
+
+/// The ICE power demand of a step (stage 5b) [W].
+#[derive(Clone, Copy, Debug)]
+struct IcePower {
+    /// Charging power the ICE adds to the electrical demand (< 0: the battery supports).
+    p_charge_request: f64,
+    /// Least ICE power that keeps the battery within its discharge limit.
+    p_floor: f64,
+    /// Most ICE power the battery's charge limit takes.
+    p_ceiling: f64,
+    /// The filtered power demand within floor, ceiling and rated power.
+    p_ice: f64,
 }
 
 #[cfg(test)]
