@@ -203,7 +203,7 @@ impl Classifier {
                     *s = sample;
                 }
                 st.sample_head = if n > 0 { (st.sample_head % n + 1) % n } else { 0 };
-                st.sample_count = (st.sample_count + 1).min(n);
+                st.sample_count = st.sample_count.saturating_add(1).min(n);
             }
         }
         st.eval_clock += h;
