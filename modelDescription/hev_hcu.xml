@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="hev_hcu" guid="{5c1b6de6-5c5b-1336-cc01-4d6982d420d5}" description="HEV hybrid control unit: operating strategy, driveability controller, predictive charging strategy (thesis §3.2-3.4)" author="hev-fmu developers" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi_shell 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="hev_hcu" guid="{6d71ff4e-6748-9403-a776-9dbe0b34c5a3}" description="HEV hybrid control unit: operating strategy, driveability controller, predictive charging strategy (thesis §3.2-3.4)" author="hev-fmu developers" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi_shell 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="hev_hcu" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -125,7 +125,7 @@
     <ScalarVariable name="mode" valueReference="27" description="Operating mode: 0 standstill, 1 electric, 2 series, 3 parallel, 4 recuperation" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="ice_state" valueReference="28" description="State of the ICE start/stop state machine" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="ice_state" valueReference="28" description="State of the ICE start/stop state machine (TC1-TC6): 0 off, 1 starting, 2 on, 3 hysteresis (on, the demand having fallen), 4 stopping" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="style" valueReference="29" description="Driving style from the classifier, 0 eco .. 1 sporty" causality="output" variability="continuous" initial="calculated">

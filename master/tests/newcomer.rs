@@ -309,7 +309,7 @@ fn results_carry_the_cycle_and_the_ice_state_and_plot_draws_them() {
     let r = hevsim(&[
         "run",
         "--cycle",
-        &cycle("wltc_3b_extra_high.csv"),
+        &crate::cycle("wltc_3b_extra_high.csv"),
         "--stop",
         "120",
         "--strategy",

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="hev_hcu" instantiationToken="{5c1b6de6-5c5b-1336-cc01-4d6982d420d5}" description="HEV hybrid control unit: operating strategy, driveability controller, predictive charging strategy (thesis §3.2-3.4)" author="hev-fmu developers" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi_shell 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="hev_hcu" instantiationToken="{6d71ff4e-6748-9403-a776-9dbe0b34c5a3}" description="HEV hybrid control unit: operating strategy, driveability controller, predictive charging strategy (thesis §3.2-3.4)" author="hev-fmu developers" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi_shell 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="hev_hcu" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -74,7 +74,7 @@
     <Float64 name="clutch_cmd" valueReference="25" description="Clutch engagement command, 0 open .. 1 closed" causality="output" variability="continuous" initial="calculated" unit="1"/>
     <Float64 name="brake_torque_dem" valueReference="26" description="Friction brake torque demand at the wheels" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
     <Int32 name="mode" valueReference="27" description="Operating mode: 0 standstill, 1 electric, 2 series, 3 parallel, 4 recuperation" causality="output" variability="discrete" initial="calculated"/>
-    <Int32 name="ice_state" valueReference="28" description="State of the ICE start/stop state machine" causality="output" variability="discrete" initial="calculated"/>
+    <Int32 name="ice_state" valueReference="28" description="State of the ICE start/stop state machine (TC1-TC6): 0 off, 1 starting, 2 on, 3 hysteresis (on, the demand having fallen), 4 stopping" causality="output" variability="discrete" initial="calculated"/>
     <Float64 name="style" valueReference="29" description="Driving style from the classifier, 0 eco .. 1 sporty" causality="output" variability="continuous" initial="calculated" unit="1"/>
     <Float64 name="w_ice_target" valueReference="30" description="ICE target speed" causality="output" variability="continuous" initial="calculated" unit="rad/s"/>
     <Boolean name="pcs_ice_on" valueReference="31" description="ICE state the PCS schedule plans for now" causality="output" variability="discrete" initial="calculated"/>
