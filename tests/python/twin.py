@@ -101,13 +101,32 @@ def transfer(links, src_name, src, dst):
         getattr(dst.slave, set_)([b for _, b in group], values)
 
 
-def run(cycle_path, stop, step, output_interval, plant_settings=None, hcu_settings=None, fmu_dir=None):
+def communication_points(step, clock):
+    """The k-th communication point and step size, (t_k, h_k), as a master hands them to
+    fmi2DoStep: with ``clock="hevsim"`` (hevsim's) t_k = k·h and h_k = h; with
+    ``clock="libcosim"`` as libcosim does it: times are integer nanoseconds n_k = k·round(h·1e9),
+    converted to seconds as n_k / 1e9, and the step is the difference of two converted times,
+    t_{k+1} - t_k (libcosim's ``to_double_duration(deltaT, currentT)``), which for most k is h
+    off by an ulp or two."""
+    if clock == "hevsim":
+        return lambda k: (k * step, step)
+    if clock == "libcosim":
+        n = round(step * 1e9)
+        return lambda k: (k * n / 1e9, (k + 1) * n / 1e9 - k * n / 1e9)
+    raise ValueError(f"clock {clock!r}: hevsim or libcosim")
+
+
+def run(cycle_path, stop, step, output_interval, plant_settings=None, hcu_settings=None, fmu_dir=None,
+        clock="hevsim"):
     """Co-simulates like `hevsim run --cycle ... --stop ... --step ... --output-interval ...`
-    and returns (column names, rows) like hevsim's results.csv."""
+    and returns (column names, rows) like hevsim's results.csv. ``clock`` chooses how the
+    communication points and step sizes handed to the FMUs are computed
+    (:func:`communication_points`); the stimulus is always sampled at k·step."""
     fmu_dir = Path(fmu_dir or REPO / "target" / "fmu")
     plant = Side(str(fmu_dir / "hev_vehicle.fmu"), "plant", plant_settings or {})
     hcu = Side(str(fmu_dir / "hev_hcu.fmu"), "hcu", {"strategy": 0, "style_mode": 0, **(hcu_settings or {})})
     links = connections(plant.md, hcu.md)
+    points = communication_points(step, clock)
     cycle = load_cycle(cycle_path)
     stop = min(stop, float(cycle[0][-1]))
     # Settings in the order hevsim applies them: controller strategy/style first, then --set.
@@ -156,8 +175,9 @@ def run(cycle_path, stop, step, output_interval, plant_settings=None, hcu_settin
         # only in fmi2DoStep, so reading one side after writing the other is the same).
         transfer(links, "plant", plant, hcu)
         transfer(links, "hcu", hcu, plant)
-        plant.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
-        hcu.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+        t_k, h_k = points(k)
+        plant.slave.doStep(currentCommunicationPoint=t_k, communicationStepSize=h_k)
+        hcu.slave.doStep(currentCommunicationPoint=t_k, communicationStepSize=h_k)
     for side in (plant, hcu):
         side.slave.terminate()
         side.slave.freeInstance()
