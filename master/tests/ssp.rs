@@ -1,7 +1,7 @@
 //! The SSP package (`hev-ssp`, `hevsim run --ssp`) on the FMUs built by `scripts/build-fmus`:
 //! its connections are those of data/connections.txt, its bytes are reproducible, a run from
-//! the package equals the run from the FMUs and the connection list bit for bit (layouts
-//! initial and eco), and malformed packages are errors naming the file and the element.
+//! the package equals the run from the FMUs and the connection list bit for bit (every
+//! shipped parameter set), and malformed packages are errors naming the file and the element.
 
 // Test helpers may unwrap: a failure there is a failed test.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -121,6 +121,17 @@ fn hevsim(args: &[&str]) -> (bool, String) {
     (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned())
 }
 
+/// Every shipped parameter set and the direct run it stands for (docs/ssp.md's table).
+const SAME_RUN: &[(&str, &[&str])] = &[
+    ("initial", &["--strategy", "0", "--style", "auto"]),
+    ("eco", &["--strategy", "1", "--style", "eco"]),
+    ("normal", &["--strategy", "1", "--style", "normal"]),
+    ("sporty", &["--strategy", "1", "--style", "sporty"]),
+    ("auto", &["--strategy", "1", "--style", "auto"]),
+    // The PCS plans over the cycle it drives: the package's copy of WLTC, or cycles/wltc_3b.csv.
+    ("pcs", &["--strategy", "2", "--style", "auto"]),
+];
+
 #[test]
 fn a_run_from_the_package_equals_the_run_from_the_fmus() {
     let dir = temp("run");
@@ -128,21 +139,30 @@ fn a_run_from_the_package_equals_the_run_from_the_fmus() {
     package(&ssp);
     let fmu_dir = root().join("target/fmu").display().to_string();
     let cycle = root().join("cycles/wltc_3b.csv").display().to_string();
-    for (set, direct) in
-        [("initial", ["--strategy", "0", "--style", "auto"]), ("eco", ["--strategy", "1", "--style", "eco"])]
-    {
+    let names: Vec<&str> = SAME_RUN.iter().map(|r| r.0).collect();
+    let shipped: Vec<&str> = hevsim::ssp::LAYOUTS.iter().map(|l| l.name).collect();
+    assert_eq!(names, shipped, "every shipped parameter set is run");
+    // The first 40 s of WLTC (it starts to move at 11 s) from SOC 0.4, where the ICE runs.
+    let common = ["run", "--cycle", &cycle, "--stop", "40", "--step", "0.002", "--set", "plant.soc_init=0.4"];
+    let mut results = Vec::new();
+    for &(set, direct) in SAME_RUN {
         let a = dir.join(format!("direct-{set}"));
         let b = dir.join(format!("ssp-{set}"));
-        let common = ["run", "--cycle", &cycle, "--stop", "8", "--step", "0.002"];
-        let (ok, err) =
-            hevsim(&[&common[..], &direct, &["--fmu-dir", &fmu_dir, "--out", a.to_str().unwrap()]].concat());
+        let (ok, err) = hevsim(&[&common[..], direct, &["--fmu-dir", &fmu_dir, "--out", a.to_str().unwrap()]].concat());
         assert!(ok, "{err}");
         let ssp_args = ["--ssp", ssp.to_str().unwrap(), "--parameter-set", set, "--out", b.to_str().unwrap()];
         let (ok, err) = hevsim(&[&common[..], &ssp_args].concat());
         assert!(ok, "{err}");
-        let results = |d: &Path| std::fs::read_to_string(d.join("results.csv")).unwrap();
-        assert_eq!(results(&a), results(&b), "layout {set}: results differ");
-        assert!(results(&a).lines().count() > 50);
+        let read = |d: &Path| std::fs::read(d.join("results.csv")).unwrap();
+        assert!(read(&a) == read(&b), "parameter set {set}: results differ from {direct:?}");
+        assert!(read(&a).iter().filter(|&&c| c == b'\n').count() > 400, "{set}");
+        results.push((set, read(&a)));
+    }
+    // The sets do differ (auto is normal here: in 40 s the classifier keeps its default style).
+    for (i, (x, rx)) in results.iter().enumerate() {
+        for (y, ry) in &results[i + 1..] {
+            assert_eq!(rx == ry, (*x, *y) == ("normal", "auto"), "{x} vs {y}");
+        }
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
