@@ -222,7 +222,7 @@ def run_fmpy(package, cycle, initial_exchange, soc_init=None):
 def test_fmpy_ssp_runs_the_package(package, cycle, tmp_path_factory):
     soc_ref, fuel_ref = reference(tmp_path_factory)
     # As fmpy runs it: the controller's first step sees SOC 0 and speed limit 0 (connectors
-    # start at 0.0), which starts the ICE once: SOC ends 1.0e-4 relative off, fuel 0.41 g above 0.
+    # start at 0.0), which starts the ICE once: SOC ends 2.4e-4 relative off, fuel 0.59 g above 0.
     soc, fuel = run_fmpy(package, cycle, initial_exchange=False)
     assert close(soc, soc_ref, 3e-4) and not close(soc, soc_ref, 1e-6), (soc, soc_ref)
     assert fuel_ref == 0.0 and 0.0 < fuel < 1e-3, fuel
