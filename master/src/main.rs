@@ -580,8 +580,20 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
         }
     };
     let pcs_file_set = run_settings_name_set(args, "pcs_cycle_file");
-    let planned = match (args.strategy, cycle_path.as_deref()) {
-        (2, Some(path)) if !pcs_file_set => hevsim::case::planned_fuel(&mut sim, path, &vehicle_data),
+    // The plan over the driven cycle, for the summary. A package's parameter set names its
+    // own copy of the cycle the controller plans over: reported when that is the driven one.
+    let (run_strategy, plan_cycle) = match &ssp {
+        Some(package) => (
+            package.strategy(),
+            package.setting("hcu.pcs_cycle_file").map(PathBuf::from).filter(|plan| match cycle_path.as_deref() {
+                Some(driven) => matches!((std::fs::read(plan), std::fs::read(driven)), (Ok(a), Ok(b)) if a == b),
+                None => false,
+            }),
+        ),
+        None => (args.strategy, cycle_path.clone()),
+    };
+    let planned = match (run_strategy, plan_cycle) {
+        (2, Some(path)) if !pcs_file_set => hevsim::case::planned_fuel(&mut sim, &path, &vehicle_data),
         _ => None,
     };
     let totals = sim.run(stimulus.as_mut(), stop, &mut results, &mut progress)?;

@@ -155,6 +155,14 @@ fn a_run_from_the_package_equals_the_run_from_the_fmus() {
         assert!(ok, "{err}");
         let read = |d: &Path| std::fs::read(d.join("results.csv")).unwrap();
         assert!(read(&a) == read(&b), "parameter set {set}: results differ from {direct:?}");
+        // So are the summaries, but for the style column (the set's name) and the wall times.
+        let summary = |d: &Path| {
+            let text = std::fs::read_to_string(d.join("summary.json")).unwrap();
+            let mut json: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text).unwrap();
+            json.retain(|k, _| k != "style" && !k.starts_with("wall_time"));
+            json
+        };
+        assert_eq!(summary(&a), summary(&b), "parameter set {set}");
         assert!(read(&a).iter().filter(|&&c| c == b'\n').count() > 400, "{set}");
         results.push((set, read(&a)));
     }

@@ -369,9 +369,14 @@ impl Package {
         Ok(())
     }
 
+    /// The value the parameters give `name` (`hcu.pcs_cycle_file`): the last one applied.
+    pub fn setting(&self, name: &str) -> Option<&str> {
+        self.settings.iter().rev().find(|s| s.name == name).map(|s| s.value.as_str())
+    }
+
     /// The controller strategy the parameters select (`hcu.strategy`; 0 when unset).
     pub fn strategy(&self) -> i32 {
-        self.settings.iter().rev().find(|s| s.name == "hcu.strategy").and_then(|s| s.value.parse().ok()).unwrap_or(0)
+        self.setting("hcu.strategy").and_then(|v| v.parse().ok()).unwrap_or(0)
     }
 
     /// `config` with this package's FMUs, connections and parameters (then `extra`, e.g.
