@@ -10,7 +10,7 @@
 //!   validating every component, connection and parameter against the FMUs' descriptions.
 //!
 //! Parameter names in the SSV files are qualified by the component (`hcu.strategy`,
-//! `plant.soc_init`): the sets are bound to the system (SSP 1.0 §5.3.x, parameter bindings of
+//! `plant.soc_init`): the sets are bound to the system (SSP 1.0 parameter bindings of
 //! a system address the connectors of its elements as `element.connector`).
 
 use std::path::Path;
