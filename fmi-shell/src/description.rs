@@ -85,15 +85,18 @@ pub(crate) fn write_units(w: &mut Writer<Vec<u8>>, units: &[&str]) -> std::io::R
 }
 
 /// `<LogCategories>` (the shell's categories) and `<DefaultExperiment>`, the same in FMI 2.0
-/// and 3.0.
+/// and 3.0 but for the words of the category descriptions: `describe` turns the shell's
+/// description (in FMI 2.0 words, "status fmi2Warning") into the one written.
 pub(crate) fn write_log_categories_and_experiment(
     w: &mut Writer<Vec<u8>>,
     (start, stop, step): (f64, f64, f64),
+    describe: fn(&str) -> String,
 ) -> std::io::Result<()> {
     w.create_element("LogCategories").write_inner_content(|w| {
         for (name, description) in CATEGORIES {
+            let description = describe(description);
             w.create_element("Category")
-                .with_attributes([("name", *name), ("description", *description)])
+                .with_attributes([("name", *name), ("description", description.as_str())])
                 .write_empty()?;
         }
         Ok(())
@@ -143,7 +146,7 @@ fn write_xml(info: &FmuInfo, guid: &str) -> Result<String, quick_xml::Error> {
                 ])
                 .write_empty()?;
             write_units(w, &units)?;
-            write_log_categories_and_experiment(w, info.default_experiment)?;
+            write_log_categories_and_experiment(w, info.default_experiment, str::to_owned)?;
             w.create_element("ModelVariables").write_inner_content(|w| {
                 for (vr, v) in table.iter().enumerate() {
                     let vr = vr.to_string();

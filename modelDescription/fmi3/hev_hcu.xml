@@ -35,8 +35,8 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Phase changes, initialisation, loading of parameter and data files"/>
-    <Category name="logStatusWarning" description="Messages logged with status fmi2Warning"/>
-    <Category name="logStatusError" description="Messages logged with status fmi2Error or fmi2Fatal (always on)"/>
+    <Category name="logStatusWarning" description="Messages logged with status fmi3Warning"/>
+    <Category name="logStatusError" description="Messages logged with status fmi3Error or fmi3Fatal (always on)"/>
     <Category name="logAll" description="Every message, including each function call"/>
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.001"/>

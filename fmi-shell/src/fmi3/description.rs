@@ -76,7 +76,8 @@ fn write_xml(info: &FmuInfo, token: &str) -> Result<String, quick_xml::Error> {
                 ])
                 .write_empty()?;
             write_units(w, &unit_names(table, &["s"]))?;
-            write_log_categories_and_experiment(w, info.default_experiment)?;
+            // The categories' descriptions in FMI 3.0 words ("status fmi3Warning").
+            write_log_categories_and_experiment(w, info.default_experiment, super::names::fmi3_message)?;
             w.create_element("ModelVariables").write_inner_content(|w| {
                 w.create_element("Float64")
                     .with_attributes([
@@ -197,6 +198,22 @@ mod tests {
         assert!(xml.contains(r#"<Output valueReference="4" dependencies=""/>"#));
         assert!(xml.contains(r#"<InitialUnknown valueReference="4"/>"#));
         assert!(xml.contains(r#"<Unit name="s">"#), "time's unit is defined: {xml}");
+    }
+
+    #[test]
+    fn log_categories_are_described_in_fmi3_words() {
+        let xml = model_description(&INFO).unwrap();
+        assert!(
+            xml.contains(
+                r#"<Category name="logStatusWarning" description="Messages logged with status fmi3Warning"/>"#
+            ),
+            "{xml}"
+        );
+        assert!(
+            xml.contains(r#"description="Messages logged with status fmi3Error or fmi3Fatal (always on)""#),
+            "{xml}"
+        );
+        assert!(!xml.contains("fmi2"), "no FMI 2.0 word in the 3.0 description: {xml}");
     }
 
     #[test]
