@@ -191,7 +191,7 @@ const FMI2_WARNING: c_int = 1;
 /// The log category of warnings that the master always switches on, so that a warning
 /// reaches the user without `--debug-logging` (the FMUs of this project declare it; an FMU
 /// that does not simply refuses the call, which the master ignores).
-const WARNING_CATEGORY: &CStr = c"logStatusWarning";
+pub(crate) const WARNING_CATEGORY: &CStr = c"logStatusWarning";
 
 impl Instance {
     /// `fmi2Instantiate` for co-simulation.

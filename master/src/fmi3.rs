@@ -10,7 +10,7 @@
 
 use std::ffi::{c_char, c_int, c_void, CString};
 
-use crate::fmi2::{hevsim_log_message, LogBook};
+use crate::fmi2::{hevsim_log_message, LogBook, WARNING_CATEGORY};
 use crate::model_description::UnpackedFmu;
 
 type Instance3 = *mut c_void;
@@ -35,6 +35,7 @@ crate::fmu::fmi_functions! {
         *const c_char, *const c_char, *const c_char, bool, bool, bool, bool, *const u32, usize,
         *mut c_void, Option<LogMessage>, *const c_void) -> Instance3;
     free_instance: b"fmi3FreeInstance" => unsafe extern "C" fn(Instance3);
+    set_debug_logging: b"fmi3SetDebugLogging" => unsafe extern "C" fn(Instance3, bool, usize, *const *const c_char) -> c_int;
     enter_initialization_mode: b"fmi3EnterInitializationMode" => unsafe extern "C" fn(Instance3, bool, f64, f64, bool, f64) -> c_int;
     exit_initialization_mode: b"fmi3ExitInitializationMode" => unsafe extern "C" fn(Instance3) -> c_int;
     terminate: b"fmi3Terminate" => unsafe extern "C" fn(Instance3) -> c_int;
@@ -103,6 +104,14 @@ impl Instance {
         };
         if instance.is_null() {
             return Err(format!("{}: fmi3InstantiateCoSimulation failed\n{}", lib.path, log.recent_problems()));
+        }
+        if !logging_on {
+            let categories = [WARNING_CATEGORY.as_ptr()];
+            // As the FMI 2.0 instance does: warnings reach the user (and `summary.json`)
+            // without debug logging. A refusal (an FMU without that category) leaves its
+            // warnings unlogged.
+            // SAFETY: live instance; one valid C string that outlives the call.
+            let _ = unsafe { (lib.functions.set_debug_logging)(instance, true, 1, categories.as_ptr()) };
         }
         Ok(Instance {
             lib,
