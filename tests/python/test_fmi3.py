@@ -4,6 +4,7 @@ hold the same binary and the same variables as the FMI 2.0 FMUs, run in fmpy's F
 agrees with ``hevsim run --fmi 3``, which agrees bit for bit with the FMI 2.0 pair.
 """
 
+import json
 import subprocess
 import zipfile
 from ctypes import byref, c_char_p
@@ -164,3 +165,32 @@ def test_fmpy_twin_on_the_fmi3_pair_agrees_with_hevsim_fmi3_and_with_fmi2(tmp_pa
     assert names_r == names_p
     assert len(rows_p) == round(STOP / INTERVAL) + 1
     assert twin.max_relative_difference(rows_r, rows_p) <= 1e-9
+
+
+# The WLTC segment of the strategy 1 and 2 comparisons (as master/tests/fmi3.rs): 120 s of
+# the Low phase from SOC 0.35 at the default 1 ms step; strategy 1 eco starts the ICE twice,
+# the PCS planning up to SOC 0.45 runs it about a minute. Strategy 2 hands the cycle file to
+# the controller as the String parameter pcs_cycle_file (fmi3SetString).
+SEGMENT = ["--cycle", str(REPO / "cycles" / "wltc_3b_low.csv"), "--stop", "120", "--style", "eco",
+           "--set", "soc_init=0.35"]
+WALL_TIMES = ("wall_time_s", "wall_time_plant_s", "wall_time_hcu_s", "wall_time_exchange_s")
+
+
+@pytest.mark.parametrize("strategy, extra", [(1, []), (2, ["--set", "hcu.pcs_soc_final=0.45"])], ids=["eco", "pcs"])
+def test_hevsim_fmi3_equals_fmi2_where_the_ice_runs(tmp_path, strategy, extra):
+    outs = {}
+    for fmi in (2, 3):
+        out = tmp_path / f"fmi{fmi}"
+        args = [str(HEVSIM), "run", *SEGMENT, "--strategy", str(strategy), *extra, "--out", str(out),
+                "--fmu-dir", str(FMU_DIR), "--fmi", str(fmi)]
+        subprocess.run(args, check=True, capture_output=True, text=True)
+        outs[fmi] = out
+    assert (outs[3] / "results.csv").read_bytes() == (outs[2] / "results.csv").read_bytes()
+    s2, s3 = (json.loads((outs[f] / "summary.json").read_text()) for f in (2, 3))
+    for s in (s2, s3):
+        for field in WALL_TIMES:
+            s.pop(field)
+    assert s3 == s2
+    assert s2["steps"] == 120_000 and s2["strategy"] == strategy
+    assert s2["ice_starts"] >= 1 and s2["ice_on_time_s"] > 5.0, "the ICE ran"
+    assert (s2["pcs_plan"] is not None) == (strategy == 2)
