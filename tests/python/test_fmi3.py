@@ -115,6 +115,11 @@ def test_version_and_logging_categories(fmu3, new3):
     assert inst.raw("fmi3SetDebugLogging", inst.c, True, 1, categories) == 0
     assert inst.enter_init() == 0
     declared = {c.name for c in fmu3.md.logCategories}
+    descriptions = {c.name: c.description for c in fmu3.md.logCategories}
+    assert descriptions["logStatusWarning"] == "Messages logged with status fmi3Warning"
+    assert "fmi3Error or fmi3Fatal" in descriptions["logStatusError"]
+    with zipfile.ZipFile(fmi3_path(fmu3.model_id)) as z:
+        assert b"fmi2" not in z.read("modelDescription.xml"), "the 3.0 description speaks FMI 3.0"
     assert inst.log.records, "logEvents on: the mode change is logged"
     assert {r.category for r in inst.log.records} <= declared
     assert all("fmi2" not in r.message for r in inst.log.records), inst.log.text()
