@@ -25,6 +25,8 @@ const RULES: &[(&str, &str)] = &[
     ("'FMUstate'", "'FMUState'"),
     ("GUID", "instantiation token"),
     ("'stepComplete'", "'stepMode'"),
+    ("argument 'vr' is NULL", "argument 'valueReferences' is NULL"),
+    ("argument 'value' is NULL", "argument 'values' is NULL"),
     ("a Real variable", "a Float64 variable"),
     ("a Integer variable", "an Int32 variable"),
     ("a Real input", "a Float64 input"),
@@ -62,6 +64,11 @@ mod tests {
             "x ('m') is an Int32 variable, not Float64"
         );
         assert_eq!(fmi3_message("fmi2DeSerializeFMUstate: bad"), "fmi3DeserializeFMUState: bad");
+        assert_eq!(
+            fmi3_message("fmi2GetReal: argument 'vr' is NULL"),
+            "fmi3GetFloat64: argument 'valueReferences' is NULL"
+        );
+        assert_eq!(fmi3_message("fmi2SetInteger: argument 'value' is NULL"), "fmi3SetInt32: argument 'values' is NULL");
         assert_eq!(fmi3_message("initialized at t = 0"), "initialized at t = 0");
     }
 }
