@@ -2,17 +2,25 @@
 apply to FMI 3.0, plus what 3.0 adds (nValues, the time variable, types without
 variables, refused functions). Each wrong call returns fmi3Error (or fmi3Fatal) with a
 logged message naming the FMI 3.0 function, and the instance stays usable after an
-argument error. (A panic in a step, which the real models never raise, is covered with a
-panicking test model in fmi-shell/src/fmi3/tests.rs.)
+argument error; a model failure at initialisation (parameters, data files) leaves an
+instance that refuses to step and recovers with fmi3Reset; a NULL instance handle is an
+error, never a crash. (A panic in a step, which the real models never raise, is covered
+with a panicking test model in fmi-shell/src/fmi3/tests.rs.)
+
+Not applicable to 3.0 (2.0 only): fmuType, the callback struct, fmi2CancelStep,
+fmi2Get*Status, fmi2SetRealInputDerivatives.
 """
 
+import ast
+import ctypes
 import math
-from ctypes import POINTER, byref, c_bool, c_char_p, c_double, c_size_t, c_void_p, cast
+import textwrap
+from ctypes import POINTER, byref, c_bool, c_char_p, c_double, c_int32, c_size_t, c_void_p, cast
 
 import pytest
 from fmpy.fmi3 import fmi3FMUState
 
-from conftest import HCU, PLANT
+from conftest import DEFAULT_DATA_FILE, FAILED, HCU, PLANT, run_python
 from conftest import expect_error as expect_logged_error
 from fmi3_slave import LOG_MESSAGE, vr_array
 from test_fmi3 import fmu3, fmus3, new3  # noqa: F401  (fixtures)
@@ -30,6 +38,7 @@ def expect_error(status, inst, *fragments):
     """An error status and a logged error with every fragment, in FMI 3.0 words."""
     record = expect_logged_error(status, inst.log, *fragments)
     assert "fmi2" not in record.message, record.message
+    return record
 
 
 @pytest.fixture
@@ -50,10 +59,16 @@ def var(inst, role):
 # -- instantiation ---------------------------------------------------------------------------
 
 
-def test_wrong_instantiation_token(new3, fmu3):  # noqa: F811
+@pytest.mark.parametrize("which", ["zeros", "other FMU", "upper case"])
+def test_wrong_instantiation_token(new3, fmus3, fmu3, which):  # noqa: F811
+    other = fmus3[HCU if fmu3.model_id == PLANT else PLANT]
+    token = {"zeros": "{00000000-0000-0000-0000-000000000000}", "other FMU": other.guid,
+             "upper case": fmu3.guid.upper()}[which]
+    assert token != fmu3.guid
     inst = new3(fmu3)
-    assert not inst.instantiate(token="{00000000-0000-0000-0000-000000000000}")
-    expect_error(ERROR, inst, "fmi3InstantiateCoSimulation", "instantiation token")
+    assert not inst.instantiate(token=token)
+    expect_error(ERROR, inst, "fmi3InstantiateCoSimulation", "instantiation token", token)
+    assert inst.instantiate(), "the right token works with the same library"
 
 
 def test_null_instantiation_token(new3, fmu3):  # noqa: F811
@@ -62,10 +77,12 @@ def test_null_instantiation_token(new3, fmu3):  # noqa: F811
     expect_error(ERROR, inst, "instantiationToken is NULL")
 
 
-def test_empty_instance_name(new3, fmu3):  # noqa: F811
+@pytest.mark.parametrize("name, words", [("", "instanceName is empty"), (None, "instanceName is NULL")],
+                         ids=["empty", "null"])
+def test_empty_or_null_instance_name(new3, fmu3, name, words):  # noqa: F811
     inst = new3(fmu3)
-    assert not inst.instantiate(name="")
-    expect_error(ERROR, inst, "instanceName is empty")
+    assert not inst.instantiate(name=name)
+    expect_error(ERROR, inst, "fmi3InstantiateCoSimulation", words)
 
 
 def test_event_mode_requested(new3, fmu3):  # noqa: F811
@@ -110,6 +127,9 @@ def test_do_step_before_initialisation(new3, fmu3):  # noqa: F811
     assert inst.instantiate()
     status, *_ = inst.do_step(0.0, 0.001)
     expect_error(status, inst, "fmi3DoStep", "illegal call sequence", "'instantiated'")
+    assert inst.enter_init() == 0
+    status, *_ = inst.do_step(0.0, 0.001)
+    expect_error(status, inst, "fmi3DoStep", "illegal call sequence", "'initializationMode'")
 
 
 def test_getter_before_initialisation(new3, fmu3):  # noqa: F811
@@ -137,6 +157,10 @@ def test_calls_after_terminate(running3):
     v = var(running3, "real_input")
     expect_error(running3.set_typed("Float64", [v.valueReference], [1.0]), running3, "fmi3SetFloat64")
     expect_error(running3.raw("fmi3Terminate", running3.c), running3, "fmi3Terminate")
+    expect_error(running3.enter_init(), running3, "fmi3EnterInitializationMode", "'terminated'")
+    assert running3.raw("fmi3Reset", running3.c) == 0
+    running3.initialize()
+    still_usable(running3)
 
 
 @pytest.mark.parametrize("start", [math.nan, math.inf])
@@ -150,16 +174,20 @@ def test_non_finite_start_time(new3, fmu3, start):  # noqa: F811
 # -- fmi3DoStep -------------------------------------------------------------------------------
 
 
-def test_wrong_communication_point(running3):
-    status, *_ = running3.do_step(0.5, 0.001)
-    expect_error(status, running3, "currentCommunicationPoint")
+@pytest.mark.parametrize("offset", [0.5, -0.01, 1e-6, math.nan, math.inf])
+def test_wrong_communication_point(running3, offset):
+    still_usable(running3)
+    status, _, _, _, last = running3.do_step(running3.time + offset, 0.001)
+    expect_error(status, running3, "fmi3DoStep", "currentCommunicationPoint")
+    assert last == running3.time, "lastSuccessfulTime: the FMU did not move"
     still_usable(running3)
 
 
-@pytest.mark.parametrize("h", [0.0, -0.001, math.nan, math.inf])
+@pytest.mark.parametrize("h", [0.0, -0.0, -0.001, math.nan, math.inf, -math.inf])
 def test_non_positive_or_non_finite_step(running3, h):
-    status, *_ = running3.do_step(0.0, h)
-    expect_error(status, running3, "communicationStepSize")
+    status, _, _, _, last = running3.do_step(0.0, h)
+    expect_error(status, running3, "fmi3DoStep", "communicationStepSize")
+    assert last == 0.0
     still_usable(running3)
 
 
@@ -204,6 +232,91 @@ def test_type_mismatch(running3):
     expect_error(status, running3, "is an Int32 variable, not Float64")
 
 
+@pytest.mark.parametrize(
+    "function, role, actual",
+    [
+        ("fmi3SetFloat64", "int_param", "Int32"),
+        ("fmi3SetInt32", "real_input", "Float64"),
+        ("fmi3SetBoolean", "real_input", "Float64"),
+        ("fmi3SetString", "real_input", "Float64"),
+        ("fmi3GetBoolean", "real_output", "Float64"),
+        ("fmi3GetInt32", "param_file", "String"),
+        ("fmi3GetString", "int_param", "Int32"),
+    ],
+)
+def test_value_reference_of_the_wrong_type(new3, fmu3, function, role, actual):  # noqa: F811
+    inst = new3(fmu3)
+    assert inst.instantiate()
+    assert inst.enter_init() == 0, "initialisation mode: getters and setters of every variable are legal"
+    name = "param_file" if role == "param_file" else ROLES[fmu3.model_id][role]
+    vr = inst.fmu.variables[name].valueReference
+    type_ = function[len("fmi3Get"):]
+    values = {"Float64": [1.0], "Int32": [1], "Boolean": [True], "String": ["x"]}[type_]
+    status = inst.set_typed(type_, [vr], values) if function.startswith("fmi3Set") else inst.get_typed(type_, [vr])[0]
+    article = "an" if actual[0] in "AEIOU" else "a"
+    expect_error(status, inst, function, f"is {article} {actual} variable")
+
+
+@pytest.mark.parametrize(
+    "model_id, name, value, words",
+    [
+        (PLANT, "soc_init", 1.5, "above the maximum"),
+        (PLANT, "soc_init", -0.1, "below the minimum"),
+        (PLANT, "h_internal", 0.0, "below the minimum"),
+        (PLANT, "driver_mode", 2, "above the maximum"),
+        (PLANT, "grade", 0.7, "above the maximum"),
+        (HCU, "style_fixed", 1.5, "above the maximum"),
+        (HCU, "strategy", 3, "above the maximum"),
+        (HCU, "pcs_soc_grid", 1, "below the minimum"),
+        (HCU, "pedal_acc", -0.5, "below the minimum"),
+    ],
+)
+def test_value_outside_the_declared_range_changes_nothing(new3, fmus3, model_id, name, value, words):  # noqa: F811
+    inst = new3(fmus3[model_id])
+    assert inst.instantiate()
+    var = inst.fmu.variables[name]
+    expect_error(inst.set_status(name, value), inst, f"fmi3Set{var.type}", name, words)
+    inst.initialize(stop=1.0)
+    # Nothing was stored: the start value is in force.
+    assert inst.get(name) == type(inst.get(name))(float(var.start))
+    still_usable(inst)
+
+
+def test_multi_value_set_with_one_bad_value_changes_nothing(running3):
+    fmu = running3.fmu
+    good, bad = [v for v in fmu.md.modelVariables if v.causality == "input" and v.type == "Float64"][:2]
+    assert running3.set_typed("Float64", [good.valueReference, bad.valueReference], [0.25, 0.25]) == 0
+    status = running3.set_typed("Float64", [good.valueReference, bad.valueReference], [0.5, math.nan])
+    expect_error(status, running3, "fmi3SetFloat64", bad.name)
+    assert (running3.get(good.name), running3.get(bad.name)) == (0.25, 0.25)
+    still_usable(running3)
+
+
+NULL_ARRAYS = {
+    # case: (function, value type, which array is NULL, argument named in the message)
+    "get vr": ("fmi3GetFloat64", c_double, "vr", "valueReferences"),
+    "get values": ("fmi3GetFloat64", c_double, "values", "values"),
+    "get time values": ("fmi3GetFloat64", c_double, "time values", "values"),
+    "set vr": ("fmi3SetFloat64", c_double, "vr", "valueReferences"),
+    "set values": ("fmi3SetFloat64", c_double, "values", "values"),
+    "Int32 values": ("fmi3GetInt32", c_int32, "values", "values"),
+    "Boolean values": ("fmi3GetBoolean", c_bool, "values", "values"),
+    "String values": ("fmi3SetString", c_char_p, "values", "values"),
+    "absent type vr": ("fmi3GetFloat32", ctypes.c_float, "vr", "valueReferences"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(NULL_ARRAYS))
+def test_null_arrays_with_a_nonzero_count(running3, case):
+    function, ctype, null, argument = NULL_ARRAYS[case]
+    vr = running3.fmu.variables["time" if null == "time values" else ROLES[running3.fmu.model_id]["real_output"]]
+    vrs = None if null == "vr" else vr_array([vr.valueReference])
+    values = None if null.endswith("values") else (ctype * 1)()
+    status = running3.raw(function, running3.c, vrs, 1, values, 1)
+    expect_error(status, running3, function, f"argument '{argument}' is NULL")
+    still_usable(running3)
+
+
 def test_n_values_must_equal_the_number_of_value_references(running3):
     v = var(running3, "real_output")
     status, _ = running3.get_typed("Float64", [v.valueReference], n_values=2)
@@ -242,6 +355,12 @@ def test_binary_has_no_variables(running3):
     status = running3.raw("fmi3GetBinary", running3.c, vr_array([v.valueReference]), 1, sizes,
                           cast(values, POINTER(POINTER(__import__("ctypes").c_uint8))), 1)
     expect_error(status, running3, "fmi3GetBinary", "no Binary variables")
+    status = running3.raw("fmi3SetBinary", running3.c, vr_array([v.valueReference]), 1, sizes,
+                          cast(values, POINTER(POINTER(ctypes.c_uint8))), 1)
+    expect_error(status, running3, "fmi3SetBinary", "is a Float64 variable", "no Binary variables")
+    assert running3.raw("fmi3SetBinary", running3.c, vr_array([]), 0, sizes,
+                        cast(values, POINTER(POINTER(ctypes.c_uint8))), 0) == 0, "an empty call is fine"
+    still_usable(running3)
 
 
 def test_setting_a_calculated_output(running3):
@@ -276,6 +395,64 @@ def test_boolean_input_round_trip_and_null_string(new3, fmu3):  # noqa: F811
         assert inst.get_typed("Boolean", [b.valueReference]) == (0, [True])
 
 
+# -- parameters and data files (model failures at initialisation) ----------------------------
+
+
+def fails_initialisation(inst, *fragments, **params):
+    """Sets params, then fmi3ExitInitializationMode must fail naming the fragments; the
+    instance then refuses to step and recovers with fmi3Reset. Returns the message."""
+    assert inst.instantiate()
+    for name, value in params.items():
+        assert inst.set_status(name, value) == 0, inst.log.text()
+    assert inst.enter_init(stop=1.0) == 0
+    record = expect_error(inst.raw("fmi3ExitInitializationMode", inst.c), inst, "fmi3ExitInitializationMode",
+                          *fragments)
+    status, *_ = inst.do_step(0.0, 0.001)
+    assert status in FAILED
+    assert inst.raw("fmi3Reset", inst.c) == 0
+    inst.initialize(stop=1.0)
+    still_usable(inst)
+    return record
+
+
+def bad_data_file(fmu, tmp_path, old, new):
+    text = (fmu.unzipdir / "resources" / DEFAULT_DATA_FILE).read_text(encoding="utf-8")
+    assert text.count(old) == 1, f"{old!r} must occur once in {DEFAULT_DATA_FILE}"
+    path = tmp_path / "bad vehicle.toml"
+    path.write_text(text.replace(old, new), encoding="utf-8")
+    return path
+
+
+def test_missing_param_file(new3, fmu3, tmp_path):  # noqa: F811
+    missing = tmp_path / "no such dir" / "vehicle.toml"
+    fails_initialisation(new3(fmu3), "param_file", str(missing), param_file=str(missing))
+
+
+def test_param_file_with_a_wrong_unit(new3, fmu3, tmp_path):  # noqa: F811
+    path = bad_data_file(fmu3, tmp_path, 'unit = "A.h"', 'unit = "mAh"')
+    record = fails_initialisation(new3(fmu3), "battery.capacity", "mAh", param_file=str(path))
+    assert str(path) in record.message
+
+
+def test_param_file_that_is_not_toml(new3, fmu3, tmp_path):  # noqa: F811
+    path = tmp_path / "garbage.toml"
+    path.write_text("[battery\ncapacity = = 3\n", encoding="utf-8")
+    fails_initialisation(new3(fmu3), str(path), param_file=str(path))
+
+
+def test_format_directives_in_a_message_are_logged_literally(new3, fmu3, tmp_path):  # noqa: F811
+    weird = tmp_path / "100%s%n%d%x%%.toml"
+    record = fails_initialisation(new3(fmu3), str(weird), param_file=str(weird))
+    assert "%s%n%d%x%%" in record.message
+
+
+@pytest.mark.parametrize("model_id, name, value", [(PLANT, "soc_init", 0.2), (HCU, "pcs_soc_final", 0.99)])
+def test_soc_outside_the_usable_battery_range(new3, fmus3, model_id, name, value):  # noqa: F811
+    """Within the declared [0, 1] but outside the battery's usable [0.3, 0.95]."""
+    record = fails_initialisation(new3(fmus3[model_id]), name, str(value), **{name: value})
+    assert "0.3" in record.message and "0.95" in record.message
+
+
 # -- logging, FMU states ---------------------------------------------------------------------
 
 
@@ -289,9 +466,22 @@ def test_fmu_state_of_another_instance_or_freed(new3, fmu3):  # noqa: F811
     a = new3(fmu3, "a").initialize()
     b = new3(fmu3, "b").initialize()
     state = a.get_state()
-    expect_error(b.raw("fmi3SetFMUState", b.c, state), b, "fmi3SetFMUState")
+    for function, args in (
+        ("fmi3SetFMUState", (b.c, state)),
+        ("fmi3GetFMUState", (b.c, byref(state))),
+        ("fmi3FreeFMUState", (b.c, byref(state))),
+        ("fmi3SerializedFMUStateSize", (b.c, state, byref(c_size_t()))),
+    ):
+        b.log.clear()
+        expect_error(b.raw(function, *args), b, function, "not a state of this instance")
+    still_usable(b)
+    stale = fmi3FMUState(state.value)
     assert a.raw("fmi3FreeFMUState", a.c, byref(state)) == 0
-    expect_error(a.raw("fmi3SetFMUState", a.c, fmi3FMUState()), a, "fmi3SetFMUState")
+    assert state.value is None, "fmi3FreeFMUState sets the pointer to NULL"
+    for pointer in (stale, fmi3FMUState()):
+        a.log.clear()
+        expect_error(a.raw("fmi3SetFMUState", a.c, pointer), a, "fmi3SetFMUState")
+    expect_error(a.raw("fmi3FreeFMUState", a.c, byref(stale)), a, "fmi3FreeFMUState")
     still_usable(a)
 
 
@@ -313,31 +503,111 @@ def test_state_of_the_other_fmu_is_rejected(new3, fmus3):  # noqa: F811
 
 # -- functions this FMU does not provide -----------------------------------------------------
 
+NO_CLOCKS = "no clocks"
+MODEL_EXCHANGE = "co-simulation only"
+#: Every refused function of an instance (docs/fmi3.md) and the reason its message gives.
 REFUSED = {
-    "fmi3EnterEventMode": ((), "hasEventMode is false"),
-    "fmi3EnterStepMode": ((), "enters Step Mode directly"),
-    "fmi3EnterConfigurationMode": ((), "no structural parameters"),
-    "fmi3EvaluateDiscreteStates": ((), "providesEvaluateDiscreteStates is false"),
-    "fmi3EnterContinuousTimeMode": ((), "co-simulation only"),
-    "fmi3SetTime": ((1.0,), "co-simulation only"),
-    "fmi3GetNumberOfContinuousStates": (("size",), "co-simulation only"),
-    "fmi3GetNumberOfVariableDependencies": ((0, "size"), "providesPerElementDependencies is false"),
-    "fmi3GetClock": (("vr", 1, "bool"), "no clocks"),
-    "fmi3GetIntervalDecimal": (("vr", 1, "double", "int"), "no clocks"),
-    "fmi3ActivateModelPartition": ((0, 0.0), "no Scheduled Execution"),
-    "fmi3GetOutputDerivatives": (("vr", 1, "int", "double", 1), "maxOutputDerivativeOrder is 0"),
-    "fmi3GetDirectionalDerivative": (("vr", 1, "vr", 1, "double", 1, "double", 1), "providesDirectionalDerivatives"),
-    "fmi3GetAdjointDerivative": (("vr", 1, "vr", 1, "double", 1, "double", 1), "providesAdjointDerivatives"),
+    "fmi3EnterEventMode": "hasEventMode is false",
+    "fmi3UpdateDiscreteStates": "hasEventMode is false",
+    "fmi3EnterStepMode": "enters Step Mode directly",
+    "fmi3EnterConfigurationMode": "no structural parameters",
+    "fmi3ExitConfigurationMode": "no structural parameters",
+    "fmi3EvaluateDiscreteStates": "providesEvaluateDiscreteStates is false",
+    "fmi3GetNumberOfVariableDependencies": "providesPerElementDependencies is false",
+    "fmi3GetVariableDependencies": "providesPerElementDependencies is false",
+    "fmi3GetDirectionalDerivative": "providesDirectionalDerivatives is false",
+    "fmi3GetAdjointDerivative": "providesAdjointDerivatives is false",
+    "fmi3GetOutputDerivatives": "maxOutputDerivativeOrder is 0",
+    "fmi3ActivateModelPartition": "no Scheduled Execution",
+    **{f: NO_CLOCKS for f in ("fmi3GetClock", "fmi3SetClock", "fmi3GetIntervalDecimal", "fmi3GetIntervalFraction",
+                              "fmi3GetShiftDecimal", "fmi3GetShiftFraction", "fmi3SetIntervalDecimal",
+                              "fmi3SetIntervalFraction", "fmi3SetShiftDecimal", "fmi3SetShiftFraction")},
+    **{f: MODEL_EXCHANGE for f in ("fmi3EnterContinuousTimeMode", "fmi3CompletedIntegratorStep", "fmi3SetTime",
+                                   "fmi3SetContinuousStates", "fmi3GetContinuousStateDerivatives",
+                                   "fmi3GetEventIndicators", "fmi3GetContinuousStates",
+                                   "fmi3GetNominalsOfContinuousStates", "fmi3GetNumberOfEventIndicators",
+                                   "fmi3GetNumberOfContinuousStates")},
 }
+#: Refused at instantiation (no instance; test_other_interface_types_are_refused).
+REFUSED_INSTANTIATION = {"fmi3InstantiateModelExchange", "fmi3InstantiateScheduledExecution"}
+#: Types without variables: an empty call succeeds, a value reference is a type error.
+ABSENT_TYPES = {f"fmi3{op}{t}" for op in ("Get", "Set")
+                for t in ("Float32", "Int8", "UInt8", "Int16", "UInt16", "UInt32", "Int64", "UInt64", "Binary")}
+IMPLEMENTED = {
+    "fmi3GetVersion", "fmi3SetDebugLogging", "fmi3InstantiateCoSimulation", "fmi3FreeInstance",
+    "fmi3EnterInitializationMode", "fmi3ExitInitializationMode", "fmi3Terminate", "fmi3Reset",
+    *(f"fmi3{op}{t}" for op in ("Get", "Set") for t in ("Float64", "Int32", "Boolean", "String")),
+    "fmi3GetFMUState", "fmi3SetFMUState", "fmi3FreeFMUState", "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState", "fmi3DeserializeFMUState", "fmi3DoStep",
+}
+
+
+def default_arguments(function):
+    """Arguments of the right C types for an fmpy function after the instance: a
+    one-element array for each pointer, 1 for a count, 0 / 0.0 / false for the rest."""
+    args = []
+    for t in function.argtypes[1:]:
+        if issubclass(t, ctypes._Pointer):
+            args.append((t._type_ * 1)())
+        elif t is c_size_t:
+            args.append(1)
+        elif t in (c_double, ctypes.c_float):
+            args.append(1.0)
+        elif t is c_void_p:
+            args.append(None)
+        else:
+            args.append(t())
+    return args
+
+
+def test_the_lists_cover_every_fmi3_function(running3):
+    functions = set(running3.slave._functions)
+    assert len(functions) == 75, "fmpy resolves every function of fmi3Functions.h"
+    assert IMPLEMENTED | set(REFUSED) | REFUSED_INSTANTIATION | ABSENT_TYPES == functions
+    assert (len(IMPLEMENTED), len(REFUSED), len(REFUSED_INSTANTIATION), len(ABSENT_TYPES)) == (23, 32, 2, 18)
 
 
 @pytest.mark.parametrize("function", sorted(REFUSED))
 def test_functions_not_provided_are_refused(running3, function):
-    from ctypes import c_int
-
-    args, words = REFUSED[function]
-    made = {"size": lambda: byref(c_size_t()), "vr": lambda: vr_array([0]), "bool": lambda: (c_bool * 1)(),
-            "double": lambda: (c_double * 1)(), "int": lambda: (c_int * 1)()}
-    call = [made[a]() if isinstance(a, str) else a for a in args]
-    expect_error(running3.raw(function, running3.c, *call), running3, function, "not supported", words)
+    f = running3.slave._functions[function]
+    expect_error(f(running3.c, *default_arguments(f)), running3, function, "not supported", REFUSED[function])
     still_usable(running3)
+
+
+def test_a_null_instance_is_an_error_not_a_crash(fmu3):
+    """Every function that takes an instance, called with NULL, returns fmi3Error (none can
+    log); fmi3FreeInstance(NULL) does nothing. An instance without a logMessage callback
+    drops its messages. In a subprocess: a crash is a failure, not the end of pytest."""
+    code = textwrap.dedent(
+        f"""
+        import sys
+        sys.path.insert(0, "tests/python")
+        from fmpy.fmi3 import FMU3Slave, fmi3IntermediateUpdateCallback, fmi3LogMessageCallback
+        from test_fmi3_negative import REFUSED_INSTANTIATION, default_arguments
+        from fmi3_slave import vr_array
+        slave = FMU3Slave(guid={fmu3.guid!r}, unzipDirectory={str(fmu3.unzipdir)!r},
+                          modelIdentifier={fmu3.model_id!r}, instanceName="n")
+        skip = REFUSED_INSTANTIATION | {{"fmi3GetVersion", "fmi3InstantiateCoSimulation", "fmi3FreeInstance"}}
+        statuses = {{}}
+        for name, f in sorted(slave._functions.items()):
+            if name not in skip:
+                statuses[name] = f(None, *default_arguments(f))
+        slave._functions["fmi3FreeInstance"](None)
+        print("null instance ->", statuses)
+        f = slave._functions
+        c = f["fmi3InstantiateCoSimulation"](b"n", {fmu3.guid!r}.encode(), None, False, True, False, False,
+                                              vr_array([]), 0, None, fmi3LogMessageCallback(),
+                                              fmi3IntermediateUpdateCallback())
+        print("no logMessage ->", c is not None, f["fmi3DoStep"](c, 0.0, 0.001, True, *default_arguments(f["fmi3DoStep"])[3:]))
+        f["fmi3FreeInstance"](c)
+        print("SURVIVED")
+        """
+    )
+    proc = run_python(code)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out
+    statuses = ast.literal_eval(out.split("null instance -> ", 1)[1].splitlines()[0])
+    assert len(statuses) == 75 - 5
+    assert {name for name, status in statuses.items() if status != ERROR} == set(), statuses
+    assert "no logMessage -> True 3" in out, "instantiated without a callback; a step before initialisation is refused"
+    assert "SURVIVED" in out
