@@ -3,6 +3,7 @@
 import csv
 import io
 import json
+import shutil
 import subprocess
 import threading
 from pathlib import Path
@@ -77,10 +78,34 @@ def test_bad_parameter_raises_simulation_error_naming_it(settings, names):
 
 
 def test_fmu_rejects_a_value_through_its_logger():
-    # soc_init outside [0, 1]: the plant FMU refuses it in initialisation and logs why.
+    # soc_init outside [0, 1]: the plant FMU refuses the setter call and logs why; the
+    # exception carries the failed call and the FMU's logged text, word for word.
     with pytest.raises(hevsim.SimulationError) as e:
         python_run(set={"plant.soc_init": 1.5})
-    assert "soc_init" in str(e.value)
+    logged = "fmi2SetReal: 1.5 is above the maximum 1 of 'soc_init'"
+    assert str(e.value) == f"plant: fmi2SetReal failed (status 3): {logged}"
+
+
+def test_fmu_dir_runs_the_fmus_found_there(tmp_path):
+    # A copy of the packaged FMUs in another folder gives the packaged result ...
+    copy = tmp_path / "my fmus"
+    copy.mkdir()
+    for name in ("hev_vehicle.fmu", "hev_hcu.fmu"):
+        shutil.copy(hevsim.find_fmus() / name, copy / name)
+    assert hevsim.find_fmus(copy) == copy.resolve()
+    packaged = python_run(strategy=1, set={"plant.soc_init": 0.35})
+    copied = python_run(strategy=1, set={"plant.soc_init": 0.35}, fmu_dir=copy)
+    assert copied.results_csv == packaged.results_csv
+    assert without_wall_times(copied.summary) == without_wall_times(packaged.summary)
+    assert packaged.summary["ice_on_time_s"] > 0
+    # ... and it is the given folder that is read: a damaged plant FMU in one fails the run,
+    # naming it. (A new folder: the package keeps each folder's FMUs open for the process.)
+    damaged = tmp_path / "damaged"
+    shutil.copytree(copy, damaged)
+    (damaged / "hev_vehicle.fmu").write_bytes(b"not a zip archive")
+    with pytest.raises(hevsim.SimulationError) as e:
+        python_run(fmu_dir=damaged)
+    assert str(e.value).startswith(f"{damaged.resolve() / 'hev_vehicle.fmu'}: not a zip archive")
 
 
 def test_other_bad_input():

@@ -74,6 +74,13 @@ def test_sweep_equals_the_cli(design, local, tmp_path, hevsim_bin, cli_fmu_dir):
     pd.testing.assert_frame_equal(comparable(table), comparable(cli), check_exact=True)
 
 
+def test_sweep_with_the_default_number_of_jobs(design, local):
+    # jobs=None: one thread per core (os.cpu_count()), the same table as with 2 jobs.
+    table = hevsim.sweep(design, jobs=None)
+    check_table(table)
+    pd.testing.assert_frame_equal(comparable(table), comparable(local[0]), check_exact=True)
+
+
 def test_bad_design_raises(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(DESIGN.replace('"plant.soc_init"', '"plant.nope"'))
