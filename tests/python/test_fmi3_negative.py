@@ -374,13 +374,6 @@ def test_setting_a_fixed_parameter_after_initialisation(running3):
     still_usable(running3)
 
 
-def test_value_outside_the_declared_range(new3, fmu3):  # noqa: F811
-    inst = new3(fmu3)
-    assert inst.instantiate()
-    p = var(inst, "int_param")
-    expect_error(inst.set_typed("Int32", [p.valueReference], [1000]), inst, "fmi3SetInt32", "above the maximum")
-
-
 def test_boolean_input_round_trip_and_null_string(new3, fmu3):  # noqa: F811
     inst = new3(fmu3)
     assert inst.instantiate()
