@@ -36,17 +36,33 @@ fn error(message: String) -> PyErr {
     SimulationError::new_err(message)
 }
 
+/// Size and modification time of each FMU archive of a folder (`None` for a missing one):
+/// what tells a rebuilt or replaced FMU from the one already loaded.
+type FmuStamp = Vec<Option<(u64, std::time::SystemTime)>>;
+
+fn fmu_stamp(dir: &Path) -> FmuStamp {
+    ["hev_vehicle.fmu", "hev_hcu.fmu"]
+        .iter()
+        .map(|name| std::fs::metadata(dir.join(name)).ok().and_then(|m| Some((m.len(), m.modified().ok()?))))
+        .collect()
+}
+
 /// The FMUs of each folder, unpacked and loaded once per process (a case then costs only
-/// `fmi2Instantiate` and its run, as in `hevsim sweep`).
+/// `fmi2Instantiate` and its run, as in `hevsim sweep`), and loaded anew when an archive
+/// there has changed (rebuilt in a running Jupyter kernel, say); runs still going keep the
+/// FMUs they started with.
 fn fmus(fmu_dir: &Path) -> Result<Arc<Fmus>, String> {
-    static OPEN: OnceLock<Mutex<BTreeMap<PathBuf, Arc<Fmus>>>> = OnceLock::new();
+    static OPEN: OnceLock<Mutex<BTreeMap<PathBuf, (FmuStamp, Arc<Fmus>)>>> = OnceLock::new();
     let key = std::path::absolute(fmu_dir).map_err(|e| format!("{}: {e}", fmu_dir.display()))?;
+    let stamp = fmu_stamp(&key);
     let mut open = OPEN.get_or_init(Default::default).lock().map_err(|_| "FMU cache poisoned".to_owned())?;
-    if let Some(f) = open.get(&key) {
-        return Ok(Arc::clone(f));
+    if let Some((known, f)) = open.get(&key) {
+        if *known == stamp {
+            return Ok(Arc::clone(f));
+        }
     }
     let f = Arc::new(Fmus::open(&key)?);
-    open.insert(key, Arc::clone(&f));
+    open.insert(key, (stamp, Arc::clone(&f)));
     Ok(f)
 }
 

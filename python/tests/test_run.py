@@ -98,14 +98,17 @@ def test_fmu_dir_runs_the_fmus_found_there(tmp_path):
     assert copied.results_csv == packaged.results_csv
     assert without_wall_times(copied.summary) == without_wall_times(packaged.summary)
     assert packaged.summary["ice_on_time_s"] > 0
-    # ... and it is the given folder that is read: a damaged plant FMU in one fails the run,
-    # naming it. (A new folder: the package keeps each folder's FMUs open for the process.)
-    damaged = tmp_path / "damaged"
-    shutil.copytree(copy, damaged)
-    (damaged / "hev_vehicle.fmu").write_bytes(b"not a zip archive")
+    # ... and it is the given folder that is read, also after its FMUs have been loaded once:
+    # the package keeps each folder's FMUs open for the process, but a replaced archive is
+    # loaded anew. A damaged plant FMU fails the run, naming it.
+    (copy / "hev_vehicle.fmu").write_bytes(b"not a zip archive")
     with pytest.raises(hevsim.SimulationError) as e:
-        python_run(fmu_dir=damaged)
-    assert str(e.value).startswith(f"{damaged.resolve() / 'hev_vehicle.fmu'}: not a zip archive")
+        python_run(fmu_dir=copy)
+    assert str(e.value).startswith(f"{copy.resolve() / 'hev_vehicle.fmu'}: not a zip archive")
+    # Restored, the folder runs again, with the same result.
+    shutil.copy(hevsim.find_fmus() / "hev_vehicle.fmu", copy / "hev_vehicle.fmu")
+    again = python_run(strategy=1, set={"plant.soc_init": 0.35}, fmu_dir=copy)
+    assert again.results_csv == packaged.results_csv
 
 
 def test_other_bad_input():
