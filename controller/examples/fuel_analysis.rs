@@ -12,7 +12,7 @@
 
 #[path = "../tests/common/mod.rs"]
 mod common;
-use common::{controller_inputs, cycle, plant_inputs, H, RPM};
+use common::{closed_loop_step, controller_inputs, cycle, plant_inputs, H, RPM};
 
 use hev_controller::{IceState, Inputs, Outputs, Strategy};
 use hev_cycle::Cycle;
@@ -67,11 +67,7 @@ fn simulate(name: &str, c: &Cycle, strategy: &Strategy, soc0: f64) -> Audit {
     let (mut w_fuel, mut prev) = (0.0, IceState::Off);
     for k in 0..n {
         let t = k as f64 * H;
-        let s = c.sample(t);
-        let hin = controller_inputs(&plant, &ps, s.speed_limit);
-        let pin = plant_inputs(&out, s.speed, s.grade);
-        plant.communication_step(&mut ps, &pin, H);
-        out = strategy.step(&mut hs, &hin, H);
+        closed_loop_step(&plant, &mut ps, strategy, &mut hs, &mut out, c, t);
         if out.ice_state == IceState::Starting && prev != IceState::Starting {
             a.starts += 1;
         }
@@ -286,11 +282,7 @@ fn trace() {
     let mut out = Outputs::default();
     for k in 0..(c.duration() / H).round() as usize {
         let t = k as f64 * H;
-        let s = c.sample(t);
-        let hin = controller_inputs(&plant, &ps, s.speed_limit);
-        let pin = plant_inputs(&out, s.speed, s.grade);
-        plant.communication_step(&mut ps, &pin, H);
-        out = strategy.step(&mut hs, &hin, H);
+        closed_loop_step(&plant, &mut ps, &strategy, &mut hs, &mut out, &c, t);
         if k % 1000 == 0 && ps.last.fuel_rate > 0.0 {
             println!(
                 "t {t:.0} v {:.1} soc {:.3} st {:?} mode {:?} p_dem {:.1} kW w {:.0} tgt {:.0} rpm T_ice {:.0} T_eg {:.0} p_bat {:.1} win {:.1} fuel {:.2} g/s",

@@ -7,7 +7,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
-use common::{controller_inputs, cycle, plant_inputs, H, RPM};
+use common::{closed_loop_step, controller_inputs, cycle, plant_inputs, H, RPM};
 
 use hev_controller::{IceState, Inputs, Mode, Outputs, Strategy};
 use hev_cycle::Cycle;
@@ -75,11 +75,7 @@ fn simulate(c: &Cycle, layout: Layout, soc0: f64) -> Run {
     let mut prev_state = IceState::Off;
     for k in 0..n {
         let t = k as f64 * H;
-        let s = c.sample(t);
-        let hin = controller_inputs(&plant, &ps, s.speed_limit);
-        let pin = plant_inputs(&out, s.speed, s.grade);
-        plant.communication_step(&mut ps, &pin, H);
-        out = strategy.step(&mut hs, &hin, H);
+        closed_loop_step(&plant, &mut ps, &strategy, &mut hs, &mut out, c, t);
         let t1 = t + H;
         if out.ice_state == IceState::On && prev_state != IceState::On && prev_state != IceState::Hysteresis {
             on_since = t1;

@@ -90,27 +90,31 @@ fn spec_interface_is_complete() {
 #[test]
 fn enumerated_outputs_document_every_value() {
     use hev_controller::{IceState, Mode};
-    let description = |name: &str| VARIABLES.iter().find(|v| v.name == name).map(|v| v.description).unwrap_or("");
-    let ice = [
-        (IceState::Off, "off"),
-        (IceState::Starting, "starting"),
-        (IceState::On, "on"),
-        (IceState::Hysteresis, "hysteresis"),
-        (IceState::Stopping, "stopping"),
-    ];
-    for (state, label) in ice {
-        let text = format!("{} {label}", state as i32);
-        assert!(description("ice_state").contains(&text), "ice_state: '{text}' missing");
-    }
-    let modes = [
-        (Mode::Standstill, "standstill"),
-        (Mode::Electric, "electric"),
-        (Mode::Series, "series"),
-        (Mode::Parallel, "parallel"),
-        (Mode::Recuperation, "recuperation"),
-    ];
-    for (mode, label) in modes {
-        let text = format!("{} {label}", mode as i32);
-        assert!(description("mode").contains(&text), "mode: '{text}' missing");
-    }
+    let documents = |name: &str, values: &[(i32, &str)]| {
+        let description = VARIABLES.iter().find(|v| v.name == name).map_or("", |v| v.description);
+        for (value, label) in values {
+            let text = format!("{value} {label}");
+            assert!(description.contains(&text), "{name}: '{text}' missing from '{description}'");
+        }
+    };
+    documents(
+        "ice_state",
+        &[
+            (IceState::Off as i32, "off"),
+            (IceState::Starting as i32, "starting"),
+            (IceState::On as i32, "on"),
+            (IceState::Hysteresis as i32, "hysteresis"),
+            (IceState::Stopping as i32, "stopping"),
+        ],
+    );
+    documents(
+        "mode",
+        &[
+            (Mode::Standstill as i32, "standstill"),
+            (Mode::Electric as i32, "electric"),
+            (Mode::Series as i32, "series"),
+            (Mode::Parallel as i32, "parallel"),
+            (Mode::Recuperation as i32, "recuperation"),
+        ],
+    );
 }

@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use hev_controller::{Inputs, Outputs};
+use hev_controller::{Inputs, Outputs, Strategy, StrategyState};
 use hev_cycle::Cycle;
 use hev_plant::{Plant, PlantInputs, PlantState};
 
@@ -55,4 +55,23 @@ pub fn plant_inputs(o: &Outputs, v_cycle: f64, grade: f64) -> PlantInputs {
         clutch_cmd: o.clutch_cmd,
         brake_torque_dem: o.brake_torque_dem,
     }
+}
+
+/// One communication step of length [`H`] at `t` on the cycle `c`, coupled as the master
+/// couples the FMUs (Jacobi): the controller's last commands drive the plant, the plant's
+/// sensors before the step are the controller's inputs. `out` becomes the new commands.
+pub fn closed_loop_step(
+    plant: &Plant,
+    ps: &mut PlantState,
+    strategy: &Strategy,
+    hs: &mut StrategyState,
+    out: &mut Outputs,
+    c: &Cycle,
+    t: f64,
+) {
+    let s = c.sample(t);
+    let hin = controller_inputs(plant, ps, s.speed_limit);
+    let pin = plant_inputs(out, s.speed, s.grade);
+    plant.communication_step(ps, &pin, H);
+    *out = strategy.step(hs, &hin, H);
 }
