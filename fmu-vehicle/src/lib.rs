@@ -16,7 +16,7 @@ use crate::variables::*;
 
 /// The plant configured from its parameters and data file.
 #[derive(Clone, Debug)]
-pub struct Vehicle {
+pub struct VehiclePlant {
     /// Vehicle data with the FMU's parameter overrides applied.
     pub data: VehicleData,
     pub plant: Plant,
@@ -32,7 +32,7 @@ fn override_quantity(q: &mut Quantity, value: f64, parameter: &str) {
     }
 }
 
-impl Vehicle {
+impl VehiclePlant {
     /// Builds the plant from parameter values and an already loaded data set.
     pub fn from_parameters(values: &Values, mut data: VehicleData, origin: &str) -> Result<Self, ModelError> {
         override_quantity(&mut data.vehicle.mass, values[MASS], "mass");
@@ -53,7 +53,7 @@ impl Vehicle {
         }
         let driver_mode = if values[DRIVER_MODE] == 1 { DriverMode::OpenLoop } else { DriverMode::FollowCycle };
         let plant = Plant::from_data(&data, driver_mode, values[H_INTERNAL], values[TEMP_AMBIENT]);
-        Ok(Vehicle { data, plant, soc_init, v_init: values[V_INIT] })
+        Ok(VehiclePlant { data, plant, soc_init, v_init: values[V_INIT] })
     }
 }
 
@@ -73,7 +73,7 @@ fn inputs(io: &Values) -> PlantInputs {
     }
 }
 
-impl Vehicle {
+impl VehiclePlant {
     /// Writes every output variable: the plant's outputs after the step that had the
     /// ignition command `io[ICE_ON]`.
     fn write_outputs(&self, s: &PlantState, io: &mut Values) {
@@ -123,7 +123,7 @@ with its unit and source. Set <code>param_file</code> to the path of your own fi
 format to use another vehicle; scalar parameters such as <code>mass</code> override single \
 entries when not 0.</p>\n";
 
-impl Model for Vehicle {
+impl Model for VehiclePlant {
     type State = PlantState;
 
     const INFO: FmuInfo = FmuInfo {
@@ -146,7 +146,7 @@ impl Model for Vehicle {
         let data = hev_data::load_for_fmu(param_file, default).map_err(|e| ModelError(e.0))?;
         let origin = if param_file.is_empty() { hev_data::DEFAULT_FILE_NAME } else { param_file.as_str() };
         env.log.event(&format!("vehicle data loaded from {origin}: {}", data.name));
-        Vehicle::from_parameters(values, data, origin)
+        VehiclePlant::from_parameters(values, data, origin)
     }
 
     fn initialize(&self, _t0: f64, io: &mut Values, _log: &Logger) -> Result<PlantState, ModelError> {
@@ -173,5 +173,5 @@ impl Model for Vehicle {
     }
 }
 
-fmi_shell::export_fmu!(Vehicle);
-fmi_shell::export_fmi3!(Vehicle);
+fmi_shell::export_fmu!(VehiclePlant);
+fmi_shell::export_fmi3!(VehiclePlant);

@@ -1,11 +1,11 @@
 //! The committed FMI 3.0 modelDescription.xml against the variable table (docs/fmi3.md).
 
 use fmi_shell::Model;
-use hev_vehicle::Vehicle;
+use hev_vehicle::VehiclePlant;
 
 #[test]
 fn committed_fmi3_model_description_matches_the_table() {
-    let generated = fmi_shell::fmi3::description::model_description(&Vehicle::INFO).unwrap();
+    let generated = fmi_shell::fmi3::description::model_description(&VehiclePlant::INFO).unwrap();
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../modelDescription/fmi3/hev_vehicle.xml");
     let committed = std::fs::read_to_string(path).unwrap();
     assert!(generated == committed, "{path} is stale: run scripts/update-model-description");
@@ -13,7 +13,7 @@ fn committed_fmi3_model_description_matches_the_table() {
 
 #[test]
 fn fmi3_identity_is_the_fmi2_identity() {
-    let xml = fmi_shell::fmi3::description::model_description(&Vehicle::INFO).unwrap();
-    let guid = fmi_shell::description::guid(&Vehicle::INFO);
+    let xml = fmi_shell::fmi3::description::model_description(&VehiclePlant::INFO).unwrap();
+    let guid = fmi_shell::description::guid(&VehiclePlant::INFO);
     assert!(xml.contains(&format!("instantiationToken=\"{guid}\"")));
 }

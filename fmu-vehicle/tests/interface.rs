@@ -1,11 +1,11 @@
 //! The plant's interface against SPEC §3 and the committed modelDescription.xml.
 
 use fmi_shell::{Causality, Model};
-use hev_vehicle::{variables::VARIABLES, Vehicle};
+use hev_vehicle::{variables::VARIABLES, VehiclePlant};
 
 #[test]
 fn committed_model_description_matches_the_table() {
-    let generated = fmi_shell::description::model_description(&Vehicle::INFO).unwrap();
+    let generated = fmi_shell::description::model_description(&VehiclePlant::INFO).unwrap();
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../modelDescription/hev_vehicle.xml");
     let committed = std::fs::read_to_string(path).unwrap();
     assert!(generated == committed, "{path} is stale: run scripts/update-model-description");
@@ -77,10 +77,10 @@ fn default_soc_init_outside_the_usable_range_is_refused() {
     let data = hev_data::VehicleData::default_data().unwrap();
     let mut values = fmi_shell::Values::from_table(VARIABLES);
     values[hev_vehicle::variables::SOC_INIT] = 0.2;
-    let e = Vehicle::from_parameters(&values, data.clone(), "test.toml").unwrap_err();
+    let e = VehiclePlant::from_parameters(&values, data.clone(), "test.toml").unwrap_err();
     assert!(e.0.contains("soc_init 0.2 is outside the battery's usable range [0.3, 0.95]"), "{e}");
     values[hev_vehicle::variables::SOC_INIT] = 0.9;
     values[hev_vehicle::variables::MASS] = 50.0;
-    let e = Vehicle::from_parameters(&values, data, "test.toml").unwrap_err();
+    let e = VehiclePlant::from_parameters(&values, data, "test.toml").unwrap_err();
     assert!(e.0.contains("vehicle.mass: 50 kg is outside"), "{e}");
 }

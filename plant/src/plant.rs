@@ -49,9 +49,9 @@ use crate::components::clutch::{Clutch, ClutchPair, ClutchState};
 use crate::components::driver::{Driver, DriverState, PedalScale, Situation};
 use crate::components::emg::{Emg, EmgState};
 use crate::components::final_drive::FinalDrive;
-use crate::components::gearbox::SummationGear;
-use crate::components::ice::{Ice, IceState};
-use crate::components::longitudinal::RoadLoad;
+use crate::components::ice::{EngineState, Ice};
+use crate::components::road_load::RoadLoad;
+use crate::components::summation_gear::SummationGear;
 use crate::components::tyre::Tyre;
 use crate::lag::Decay;
 use hev_data::VehicleData;
@@ -152,7 +152,7 @@ pub struct PlantState {
     pub distance: f64,
     pub em: EmgState,
     pub eg: EmgState,
-    pub ice: IceState,
+    pub ice: EngineState,
     pub clutch: ClutchState,
     /// Friction brake torque at the wheels after its lag [N·m].
     pub brake_torque: f64,

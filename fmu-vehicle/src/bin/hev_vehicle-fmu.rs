@@ -1,4 +1,4 @@
 //! `hev_vehicle-fmu describe DIR | package BINARY OUT.fmu [ROOT] | check`
 fn main() -> std::process::ExitCode {
-    fmi_shell::package::tool_main(&<hev_vehicle::Vehicle as fmi_shell::Model>::INFO)
+    fmi_shell::package::tool_main(&<hev_vehicle::VehiclePlant as fmi_shell::Model>::INFO)
 }

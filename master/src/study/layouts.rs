@@ -51,14 +51,6 @@ pub const PROPOSAL_MANOEUVRES: [(&str, &str); 2] = [("full-load", "full load"), 
 /// The manoeuvres in the thesis's order.
 pub const MANOEUVRES: [&str; 4] = ["full-load", "load-80", "load-50", "pedal-kick"];
 
-/// What a run is driven by.
-#[derive(Clone, Debug)]
-pub(super) enum Drive {
-    Manoeuvre(String),
-    /// A cycle file (also the PCS's `pcs_cycle_file`).
-    Cycle(PathBuf),
-}
-
 pub(super) fn setting(name: &str, value: impl ToString) -> Setting {
     Setting { name: name.to_owned(), value: value.to_string() }
 }
@@ -70,14 +62,15 @@ pub fn fixed_style(style: f64) -> [Setting; 2] {
     [setting("hcu.style_mode", 1), setting("hcu.style_fixed", style)]
 }
 
-pub(super) fn layout_settings(layout: &Layout, drive: &Drive) -> Result<Vec<Setting>, String> {
+/// `drive`: a cycle file is also the PCS's `pcs_cycle_file`.
+pub(super) fn layout_settings(layout: &Layout, drive: &CaseDrive) -> Result<Vec<Setting>, String> {
     let mut s = vec![setting("hcu.strategy", layout.strategy)];
     if let Some(style) = layout.style {
         s.extend(fixed_style(style));
     }
     match drive {
-        Drive::Manoeuvre(_) => s.push(setting("plant.driver_mode", 1)),
-        Drive::Cycle(path) => {
+        CaseDrive::Manoeuvre(_) => s.push(setting("plant.driver_mode", 1)),
+        CaseDrive::Cycle(path) => {
             s.push(setting("plant.soc_init", 0.9));
             if layout.strategy == 2 {
                 let abs = std::fs::canonicalize(path).map_err(|e| format!("{}: {e}", path.display()))?;

@@ -165,7 +165,7 @@ pub fn run_study(options: &StudyOptions, progress: &(dyn Fn(&str) + Sync)) -> Re
         for layout in CYCLE_LAYOUTS {
             jobs.push(Job {
                 name: format!("{key}-{}", layout.key),
-                drive: Drive::Cycle(path.clone()),
+                drive: CaseDrive::Cycle(path.clone()),
                 layout,
                 extra: Vec::new(),
                 output_interval: 0.5,
@@ -176,7 +176,7 @@ pub fn run_study(options: &StudyOptions, progress: &(dyn Fn(&str) + Sync)) -> Re
         for layout in MANOEUVRE_LAYOUTS {
             jobs.push(Job {
                 name: format!("{m}-{}", layout.key),
-                drive: Drive::Manoeuvre(m.to_owned()),
+                drive: CaseDrive::Manoeuvre(m.to_owned()),
                 layout,
                 extra: Vec::new(),
                 output_interval: 0.01,
@@ -188,7 +188,7 @@ pub fn run_study(options: &StudyOptions, progress: &(dyn Fn(&str) + Sync)) -> Re
         for layout in [INITIAL, NORMAL] {
             jobs.push(Job {
                 name: format!("{m}-90kW-{}", layout.key),
-                drive: Drive::Manoeuvre(m.to_owned()),
+                drive: CaseDrive::Manoeuvre(m.to_owned()),
                 layout,
                 extra: vec![setting("plant.param_file", &file), setting("hcu.param_file", &file)],
                 output_interval: 0.01,

@@ -50,7 +50,7 @@ pub(super) fn trace_of(columns: Vec<Vec<f64>>, density: f64) -> Trace {
 pub(super) struct Job {
     /// Run id, also its folder under `runs/`.
     pub(super) name: String,
-    pub(super) drive: Drive,
+    pub(super) drive: CaseDrive,
     pub(super) layout: Layout,
     pub(super) extra: Vec<Setting>,
     pub(super) output_interval: f64,
@@ -69,10 +69,7 @@ pub(super) fn run_job(job: &Job, options: &StudyOptions, fmus: &Fmus, fuel: Fuel
     let mut settings = layout_settings(&job.layout, &job.drive)?;
     settings.extend(job.extra.iter().cloned());
     let case = Case {
-        drive: match &job.drive {
-            Drive::Manoeuvre(name) => CaseDrive::Manoeuvre(name.clone()),
-            Drive::Cycle(path) => CaseDrive::Cycle(path.clone()),
-        },
+        drive: job.drive.clone(),
         settings,
         step: options.step,
         stop: None,

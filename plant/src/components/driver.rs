@@ -10,7 +10,7 @@
 use hev_data::Driver as DriverData;
 use serde::{Deserialize, Serialize};
 
-use super::longitudinal::RoadLoad;
+use super::road_load::RoadLoad;
 
 /// Driver parameters.
 #[derive(Clone, Debug, PartialEq)]

@@ -64,9 +64,10 @@ pub struct Ice {
     idle_pedal_feedforward: f64,
 }
 
-/// The engine's state (saved and restored with the FMU state).
+/// The engine model's state (saved and restored with the FMU state; the HCU's start/stop
+/// state machine is `hev_controller::IceState`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct IceState {
+pub struct EngineState {
     /// Output of the first-order lag (3.11): combustion torque before the speed-limiter cap [N.m].
     pub torque_lag: f64,
     /// Dead-time (3.12) ring buffer of demanded combustion torque [N.m]; its length is fixed
@@ -144,8 +145,8 @@ impl Ice {
     }
 
     /// The state of a stopped engine (ω = 0, no fuel, empty delays).
-    pub fn initial_state(&self) -> IceState {
-        IceState {
+    pub fn initial_state(&self) -> EngineState {
+        EngineState {
             torque_lag: 0.0,
             dead_buffer: vec![0.0; self.dead_samples],
             dead_index: 0,
@@ -216,7 +217,7 @@ impl Ice {
     /// Inputs are sanitised, never trusted: `pedal` NaN → 0, clamped to [0, 1]; `omega`
     /// non-finite → 0, clamped to ±2 `speed_max`; `h` non-finite or ≤ 0 → no state advance.
     /// No allocation, no panics; same inputs and state give bit-identical results.
-    pub fn step(&self, s: &mut IceState, ice_on: bool, pedal: f64, omega: f64, h: f64) -> IceOutput {
+    pub fn step(&self, s: &mut EngineState, ice_on: bool, pedal: f64, omega: f64, h: f64) -> IceOutput {
         let e = &self.engine;
         let pedal = if pedal.is_nan() { 0.0 } else { pedal.clamp(0.0, 1.0) };
         let w_cap = 2.0 * e.speed_max.value;
@@ -316,7 +317,7 @@ impl Ice {
 
     /// Writes `demand` into the ring buffer and returns the sample written n steps ago
     /// (the demand itself when there is no dead time).
-    fn dead_time_push(&self, s: &mut IceState, demand: f64) -> f64 {
+    fn dead_time_push(&self, s: &mut EngineState, demand: f64) -> f64 {
         let n = s.dead_buffer.len();
         if n == 0 {
             return demand;
@@ -352,7 +353,7 @@ mod tests {
     }
 
     /// Runs `steps` steps at constant inputs, returns the last output.
-    fn run(ice: &Ice, s: &mut IceState, on: bool, pedal: f64, omega: f64, steps: usize) -> IceOutput {
+    fn run(ice: &Ice, s: &mut EngineState, on: bool, pedal: f64, omega: f64, steps: usize) -> IceOutput {
         let mut out = ice.step(s, on, pedal, omega, H);
         for _ in 1..steps {
             out = ice.step(s, on, pedal, omega, H);
