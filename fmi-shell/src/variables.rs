@@ -284,6 +284,54 @@ const fn slot_of(table: &[Variable], name: &str, kind: Kind) -> usize {
     panic!("no variable of that name in the table");
 }
 
+/// Declares an FMU's variables once: the table (the value reference of a variable is its
+/// position) and, per variable, the typed handle the model reads and writes it through, as
+/// Reference-FMUs' `config.h` does for C.
+///
+/// ```
+/// use fmi_shell::Causality::*;
+/// fmi_shell::variable_table! {
+///     /// The table.
+///     pub const VARIABLES = [
+///         SOC_INIT = real("soc_init", Parameter, "Initial SOC").start(0.9).unit("1");
+///         ICE_ON = boolean("ice_on", Input, "ICE enabled");
+///     ];
+/// }
+/// assert_eq!((VARIABLES.len(), SOC_INIT, ICE_ON), (2, fmi_shell::RealVar(0), fmi_shell::BooleanVar(0)));
+/// ```
+///
+/// Each entry is `HANDLE = kind("name", causality, "description")` with any builder calls of
+/// [`Variable`] after it; `kind` is `real`, `integer`, `boolean` or `string`, and `HANDLE` a
+/// [`RealVar`], [`IntegerVar`], [`BooleanVar`] or [`StringVar`] (found by name at compile
+/// time: a handle of the wrong kind does not compile).
+#[macro_export]
+macro_rules! variable_table {
+    (
+        $(#[$meta:meta])*
+        $vis:vis const $table:ident = [
+            $( $handle:ident = $kind:ident ( $name:literal $(, $arg:expr)* $(,)? ) $( . $method:ident ( $($marg:expr),* $(,)? ) )* ; )*
+        ];
+    ) => {
+        $(#[$meta])*
+        $vis const $table: &[$crate::Variable] = &[
+            $( $crate::Variable::$kind($name $(, $arg)*) $( .$method($($marg),*) )* ),*
+        ];
+        $( $crate::variable_table!(@handle $vis $table $handle $kind $name); )*
+    };
+    (@handle $vis:vis $table:ident $handle:ident real $name:literal) => {
+        $vis const $handle: $crate::RealVar = $crate::real_var($table, $name);
+    };
+    (@handle $vis:vis $table:ident $handle:ident integer $name:literal) => {
+        $vis const $handle: $crate::IntegerVar = $crate::integer_var($table, $name);
+    };
+    (@handle $vis:vis $table:ident $handle:ident boolean $name:literal) => {
+        $vis const $handle: $crate::BooleanVar = $crate::boolean_var($table, $name);
+    };
+    (@handle $vis:vis $table:ident $handle:ident string $name:literal) => {
+        $vis const $handle: $crate::StringVar = $crate::string_var($table, $name);
+    };
+}
+
 /// Compile-time handle of the Real variable `name`.
 pub const fn real_var(table: &[Variable], name: &str) -> RealVar {
     RealVar(slot_of(table, name, Kind::Real))
