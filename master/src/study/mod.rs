@@ -26,8 +26,6 @@
 //! and draws the figures.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 
 use hev_cycle::Cycle;
 

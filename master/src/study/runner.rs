@@ -1,6 +1,8 @@
 //! The study's runs: each job on the sweep's engine ([`run_case`]) with a trace collector
 //! (no CSV text in between), in parallel threads, and what a trace says (events, means).
 
+use rayon::prelude::*;
+
 use super::*;
 
 /// The signals of one run the study keeps, at the output interval.
@@ -89,29 +91,28 @@ pub(super) fn run_all(
     fuel: FuelData,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<Vec<RunResult>, String> {
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<RunResult, String>>>> = Mutex::new(vec![None; jobs.len()]);
     let workers = options.jobs.clamp(1, jobs.len().max(1));
     let fmus = Fmus::open(&options.fmu_dir)?;
-    let fmus = &fmus;
-    std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::SeqCst);
-                let Some(job) = jobs.get(i) else { break };
-                let r = run_job(job, options, fmus, fuel);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(workers)
+        .build()
+        .map_err(|e| format!("cannot start {workers} threads: {e}"))?;
+    // One job per task (`with_max_len(1)`); every job runs, and the results (the first error
+    // in the jobs' order) come in the jobs' order.
+    let results: Vec<Result<RunResult, String>> = pool.install(|| {
+        jobs.par_iter()
+            .with_max_len(1)
+            .map(|job| {
+                let r = run_job(job, options, &fmus, fuel);
                 progress(&match &r {
                     Ok(r) => format!("{:<28} {:6.2} s", job.name, r.summary.wall_time_s),
                     Err(e) => format!("{:<28} failed: {e}", job.name),
                 });
-                if let Ok(mut all) = results.lock() {
-                    all[i] = Some(r);
-                }
-            });
-        }
+                r
+            })
+            .collect()
     });
-    let all = results.into_inner().map_err(|_| "a study run panicked".to_owned())?;
-    all.into_iter().zip(jobs).map(|(r, j)| r.unwrap_or_else(|| Err(format!("run {} did not finish", j.name)))).collect()
+    results.into_iter().collect()
 }
 
 pub(super) fn max_of(xs: &[f64]) -> f64 {
