@@ -45,7 +45,7 @@ use serde::{Deserialize, Serialize};
 use crate::components::axle_load::AxleLoad;
 use crate::components::battery::{Battery, BatteryState};
 use crate::components::chassis::{Chassis, ChassisInputs, ChassisState};
-use crate::components::clutch::{Clutch, ClutchPair, ClutchState};
+use crate::components::clutch::{self, Clutch, ClutchPair, ClutchState};
 use crate::components::driver::{Driver, DriverState, PedalScale, Situation};
 use crate::components::emg::{Emg, EmgState};
 use crate::components::final_drive::FinalDrive;
@@ -416,18 +416,15 @@ impl Plant {
 
         // 3. Wheel–body subsystem, linearly implicit.
         let (fz_f, fz_r) = (0.5 * s.last.fz_front, 0.5 * s.last.fz_rear);
-        let slip_f = self.tyre.slip_and_partials(s.omega_front, s.v);
-        let slip_r = self.tyre.slip_and_partials(s.omega_rear, s.v);
-        // Beyond the force peak the TMsimple slope is negative; linearising there would make
-        // the implicit step anti-damped, so the falling branch is treated explicitly.
-        let (fx_f, k_f) = self.tyre.force_and_slope(slip_f.slip, fz_f);
-        let (fx_r, k_r) = self.tyre.force_and_slope(slip_r.slip, fz_r);
-        let (k_f, k_r) = (k_f.max(0.0), k_r.max(0.0));
+        // Tyre forces linearised for the implicit step (the falling branch beyond the force
+        // peak explicitly, `Tyre::force_linearised`) and the rolling resistance, per wheel.
+        let tyre_f = self.tyre.force_linearised(s.omega_front, s.v, fz_f);
+        let tyre_r = self.tyre.force_linearised(s.omega_rear, s.v, fz_r);
         let (roll_f, droll_f) = self.tyre.rolling_torque(s.omega_front, fz_f);
         let (roll_r, droll_r) = self.tyre.rolling_torque(s.omega_rear, fz_r);
         // Axle values (two wheels each) and their partials.
-        let (f_f, f_f_w, f_f_v) = (2.0 * fx_f, 2.0 * k_f * slip_f.d_omega, 2.0 * k_f * slip_f.d_v);
-        let (f_r, f_r_w, f_r_v) = (2.0 * fx_r, 2.0 * k_r * slip_r.d_omega, 2.0 * k_r * slip_r.d_v);
+        let (f_f, f_f_w, f_f_v) = (2.0 * tyre_f.fx, 2.0 * tyre_f.fx_d_omega, 2.0 * tyre_f.fx_d_v);
+        let (f_r, f_r_w, f_r_v) = (2.0 * tyre_r.fx, 2.0 * tyre_r.fx_d_omega, 2.0 * tyre_r.fx_d_v);
         let (roll_f, droll_f, roll_r, droll_r) = (2.0 * roll_f, 2.0 * droll_f, 2.0 * roll_r, 2.0 * droll_r);
         let drag = self.road.drag(s.v);
         let drag_v = self.road.drag_area * self.road.air_density * s.v.abs();
@@ -443,20 +440,12 @@ impl Plant {
         let c = self.clutch_to_wheel;
         let pair = ClutchPair { theta_in: self.inertia_ice_shaft, theta_out: self.inertia_front / (c * c) };
         let wheel_load_on_clutch = -(em_wheels - r * f_f - roll_f) / c;
-        let locking = pair.locking_torque(t_ice_shaft, wheel_load_on_clutch);
-        let static_capacity = self.clutch.static_capacity(s.clutch.force);
-        if s.clutch.locked && locking.abs() > static_capacity {
-            s.clutch.locked = false;
-        }
-        let locked = s.clutch.locked;
         let slip_cl = s.omega_ice - c * s.omega_front;
-        let t_clutch = if locked {
-            0.0 // the ICE joins the front-wheel equation below
-        } else if slip_cl == 0.0 {
-            static_capacity.min(locking.abs()) * locking.signum()
-        } else {
-            self.clutch.capacity(s.clutch.force, slip_cl) * slip_cl.signum()
-        };
+        let transmitted =
+            clutch::transmitted_torque(&self.clutch, &mut s.clutch, &pair, t_ice_shaft, wheel_load_on_clutch, slip_cl);
+        let locked = s.clutch.locked;
+        // Locked, the ICE joins the front-wheel equation below.
+        let t_clutch = if locked { 0.0 } else { transmitted };
         // Clutch (or, locked, the whole ICE shaft) torque at the wheels.
         let ice_path_in = if locked { t_ice_shaft } else { t_clutch };
         let omega_ice_path = c * s.omega_front;
@@ -521,7 +510,7 @@ impl Plant {
             w_ice_mid = 0.5 * (w_ice0 + s.omega_ice);
             clutch_loss = t_clutch * (w_ice_mid - c * w_f_mid) * h;
             let slip_new = s.omega_ice - c * s.omega_front;
-            if slip_new * slip_cl <= 0.0 && s.clutch.force > 0.0 && locking.abs() <= static_capacity {
+            if clutch::sticks(&self.clutch, &s.clutch, &pair, t_ice_shaft, wheel_load_on_clutch, slip_cl, slip_new) {
                 // Lock: both sides to the momentum-weighted mean speed (z₁ of (3.30)–(3.31)).
                 let ke_split =
                     0.5 * (self.inertia_ice_shaft * s.omega_ice * s.omega_ice + j_f * s.omega_front * s.omega_front);
@@ -587,8 +576,8 @@ impl Plant {
             fuel_rate: ice.fuel_rate,
             a_seat_x: chassis.a_seat_x,
             a_seat_z: chassis.a_seat_z,
-            slip_front: slip_f.slip,
-            slip_rear: slip_r.slip,
+            slip_front: tyre_f.slip,
+            slip_rear: tyre_r.slip,
             fz_front: chassis.fz_front,
             fz_rear: chassis.fz_rear,
             battery_overloaded: !matches!(demand.status, crate::components::battery::PowerStatus::Exact),

@@ -114,19 +114,14 @@ impl ClutchPair {
     pub fn locking_torque(&self, t_in: f64, t_out: f64) -> f64 {
         (self.theta_out * t_in + self.theta_in * t_out) / self.theta_sum()
     }
-
-    /// (ż₁, ż₂) of (3.32) for a transmitted clutch torque `t_clutch` (signed: positive
-    /// drives the output).
-    pub fn derivatives(&self, t_in: f64, t_out: f64, t_clutch: f64) -> (f64, f64) {
-        let dz1 = (t_in - t_out) / self.theta_sum();
-        let dz2 = (self.theta_out * t_in + self.theta_in * t_out - self.theta_sum() * t_clutch) / self.theta_product();
-        (dz1, dz2)
-    }
 }
 
-/// The torque the clutch transmits now, and whether it is locked after this decision:
-/// locked stays locked while the locking torque is within the static capacity; slipping
-/// transmits the sliding capacity against the slip. Used with [`ClutchPair::derivatives`].
+/// The torque the clutch transmits in a step, and whether it stays locked (3.28)–(3.31), with
+/// the input driven by `t_in` and the output loaded by `t_out`, at the slip speed `slip`:
+/// a locked clutch stays locked while the locking torque is within the static capacity and
+/// then transmits it; a slipping one transmits the sliding capacity against the slip; at
+/// zero slip (just broken loose) the static capacity, at most the locking torque, in its
+/// direction. The plant's step ([`crate::plant::Plant::step`]) decides with this.
 pub fn transmitted_torque(
     clutch: &Clutch,
     state: &mut ClutchState,
@@ -136,52 +131,79 @@ pub fn transmitted_torque(
     slip: f64,
 ) -> f64 {
     let locking = pair.locking_torque(t_in, t_out);
-    if state.locked {
-        if locking.abs() <= clutch.static_capacity(state.force) {
-            return locking;
-        }
+    let static_capacity = clutch.static_capacity(state.force);
+    if state.locked && locking.abs() > static_capacity {
         state.locked = false;
-        // Breaking away: the plates slide in the direction the locking torque could not hold.
-        return clutch.capacity(state.force, 0.0) * locking.signum();
     }
-    clutch.capacity(state.force, slip) * slip.signum()
+    if state.locked {
+        locking
+    } else if slip == 0.0 {
+        static_capacity.min(locking.abs()) * locking.signum()
+    } else {
+        clutch.capacity(state.force, slip) * slip.signum()
+    }
 }
 
-/// One semi-implicit Euler step of a free two-inertia clutch system with external torques
-/// (input drive `t_in`, output load `t_out`) held over the step. Returns the transmitted
-/// torque. The plant uses the same decisions with its own inertias and loads.
-pub fn step_pair(
+/// Whether a slipping clutch sticks at the end of a step: the slip speed crossed (or
+/// reached) zero from `slip_before` to `slip_after`, the clutch is pressed, and the static
+/// capacity holds the locking torque. The plant's step locks with this.
+pub fn sticks(
     clutch: &Clutch,
-    state: &mut ClutchState,
+    state: &ClutchState,
     pair: &ClutchPair,
-    omega: &mut (f64, f64),
     t_in: f64,
     t_out: f64,
-    h: f64,
-) -> f64 {
-    let (z1, z2) = pair.to_generalised(omega.0, omega.1);
-    let t_cl = transmitted_torque(clutch, state, pair, t_in, t_out, z2);
-    let (dz1, dz2) = pair.derivatives(t_in, t_out, t_cl);
-    let z1 = z1 + h * dz1;
-    let z2 = if state.locked {
-        0.0
-    } else {
-        let next = z2 + h * dz2;
-        // Slip crosses (or reaches) zero within the step: stick if the static capacity holds.
-        if next * z2 <= 0.0 && pair.locking_torque(t_in, t_out).abs() <= clutch.static_capacity(state.force) {
-            state.locked = true;
-            0.0
-        } else {
-            next
-        }
-    };
-    *omega = pair.to_speeds(z1, z2);
-    t_cl
+    slip_before: f64,
+    slip_after: f64,
+) -> bool {
+    slip_after * slip_before <= 0.0
+        && state.force > 0.0
+        && pair.locking_torque(t_in, t_out).abs() <= clutch.static_capacity(state.force)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// (ż₁, ż₂) of (3.32) for a transmitted clutch torque `t_clutch` (signed: positive
+    /// drives the output).
+    fn derivatives(pair: &ClutchPair, t_in: f64, t_out: f64, t_clutch: f64) -> (f64, f64) {
+        let dz1 = (t_in - t_out) / pair.theta_sum();
+        let dz2 = (pair.theta_out * t_in + pair.theta_in * t_out - pair.theta_sum() * t_clutch) / pair.theta_product();
+        (dz1, dz2)
+    }
+
+    /// One semi-implicit Euler step of a free two-inertia clutch system with external
+    /// torques (input drive `t_in`, output load `t_out`) held over the step, in the
+    /// generalised coordinates (3.30)–(3.32), deciding with the plant's functions
+    /// ([`transmitted_torque`], [`sticks`]). Returns the transmitted torque.
+    fn step_pair(
+        clutch: &Clutch,
+        state: &mut ClutchState,
+        pair: &ClutchPair,
+        omega: &mut (f64, f64),
+        t_in: f64,
+        t_out: f64,
+        h: f64,
+    ) -> f64 {
+        let (z1, z2) = pair.to_generalised(omega.0, omega.1);
+        let t_cl = transmitted_torque(clutch, state, pair, t_in, t_out, z2);
+        let (dz1, dz2) = derivatives(pair, t_in, t_out, t_cl);
+        let z1 = z1 + h * dz1;
+        let z2 = if state.locked {
+            0.0
+        } else {
+            let next = z2 + h * dz2;
+            if sticks(clutch, state, pair, t_in, t_out, z2, next) {
+                state.locked = true;
+                0.0
+            } else {
+                next
+            }
+        };
+        *omega = pair.to_speeds(z1, z2);
+        t_cl
+    }
 
     fn clutch() -> Clutch {
         Clutch::from_data(&hev_data::VehicleData::default_data().unwrap().driveline)

@@ -10,7 +10,8 @@
 //!   the tyre acts as a stiff linear damper F_x ≈ dF_x0·v_s/v_min, so the wheel–vehicle
 //!   system creeps to rest exponentially instead of chattering — provided it is integrated
 //!   (linearly) implicitly: its time constant Θ_T·v_min/(r²·dF_x0) is ~30 µs, far below a
-//!   1 ms step. [`Tyre::wheel_derivative`] gives the partial derivatives that needs.
+//!   1 ms step. [`Tyre::force_linearised`] gives the partial derivatives that needs (the
+//!   plant assembles the wheel equations of both axles from it and [`Tyre::rolling_torque`]).
 //!   Known artefact: a braked wheel on a grade creeps at v_s = F_x·v_min/dF_x0 (a few mm/s).
 //! - Force (3.42)–(3.45): F_x = K·sin[B·(1 − e^(−|s|/A))·sign s], K = F_x,max,
 //!   B = π − arcsin(F_x,inf/F_x,max), A = K·B/dF_x0, with the degressive load dependence
@@ -71,22 +72,19 @@ pub struct Slip {
     pub d_v: f64,
 }
 
-/// Right-hand side of the wheel equation (3.39) with the partial derivatives a linearly
-/// implicit integrator needs.
+/// The longitudinal tyre force at a wheel speed, vehicle speed and load, with the partial
+/// derivatives the plant's linearly implicit step of (ω, v) uses.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WheelDerivative {
+pub struct TyreForce {
+    /// Slip s (3.41) [1].
+    pub slip: f64,
     /// Longitudinal tyre force F_x [N].
     pub fx: f64,
-    /// ∂F_x/∂ω [N.s/rad].
+    /// ∂F_x/∂ω [N.s/rad] and ∂F_x/∂v [N.s/m], through the slope dF_x/ds clamped at 0: beyond
+    /// the force peak the TMsimple slope is negative, and linearising there would make the
+    /// implicit step anti-damped, so the falling branch is treated explicitly.
     pub fx_d_omega: f64,
-    /// ∂F_x/∂v [N.s/m].
     pub fx_d_v: f64,
-    /// ω̇ = (T_T − F_x·r − T_roll)/Θ_T [rad/s²].
-    pub omega_dot: f64,
-    /// ∂ω̇/∂ω [1/s].
-    pub omega_dot_d_omega: f64,
-    /// ∂ω̇/∂v [rad/(m·s)].
-    pub omega_dot_d_v: f64,
 }
 
 /// TMsimple parameters of one wheel.
@@ -221,23 +219,13 @@ impl Tyre {
         (scale * sign, scale * d_sign * self.radius / self.slip_speed_min)
     }
 
-    /// The wheel equation (3.39) for drive/brake torque `torque` on the wheel at wheel speed
-    /// `omega`, vehicle speed `v` and wheel load `fz`, with its partial derivatives in ω and
-    /// v (F_z and T_T held). A linearly implicit step of (ω, v) solves
-    /// (I − h·J)·Δx = h·f(x) with these entries in J.
-    pub fn wheel_derivative(&self, torque: f64, omega: f64, v: f64, fz: f64) -> WheelDerivative {
+    /// The tyre force at wheel speed `omega`, vehicle speed `v` and wheel load `fz`, linearised
+    /// for the plant's implicit step of the wheel equation (3.39) ([`TyreForce`]).
+    pub fn force_linearised(&self, omega: f64, v: f64, fz: f64) -> TyreForce {
         let s = self.slip_and_partials(omega, v);
         let (fx, slope) = self.force_and_slope(s.slip, fz);
-        let (roll, roll_d_omega) = self.rolling_torque(omega, fz);
-        let (fx_d_omega, fx_d_v) = (slope * s.d_omega, slope * s.d_v);
-        WheelDerivative {
-            fx,
-            fx_d_omega,
-            fx_d_v,
-            omega_dot: (finite_or_zero(torque) - fx * self.radius - roll) / self.inertia,
-            omega_dot_d_omega: -(fx_d_omega * self.radius + roll_d_omega) / self.inertia,
-            omega_dot_d_v: -fx_d_v * self.radius / self.inertia,
-        }
+        let slope = slope.max(0.0);
+        TyreForce { slip: s.slip, fx, fx_d_omega: slope * s.d_omega, fx_d_v: slope * s.d_v }
     }
 }
 
@@ -246,6 +234,32 @@ mod tests {
     use super::*;
     use hev_data::VehicleData;
     use std::f64::consts::PI;
+
+    /// The wheel equation (3.39) of one free wheel and its partials, from the functions the
+    /// plant uses: ω̇ = (T_T − F_x·r − T_roll)/Θ_T with the slope not clamped.
+    struct WheelDerivative {
+        fx: f64,
+        fx_d_omega: f64,
+        fx_d_v: f64,
+        omega_dot: f64,
+        omega_dot_d_omega: f64,
+        omega_dot_d_v: f64,
+    }
+
+    fn wheel_derivative(t: &Tyre, torque: f64, omega: f64, v: f64, fz: f64) -> WheelDerivative {
+        let s = t.slip_and_partials(omega, v);
+        let (fx, slope) = t.force_and_slope(s.slip, fz);
+        let (roll, roll_d_omega) = t.rolling_torque(omega, fz);
+        let (fx_d_omega, fx_d_v) = (slope * s.d_omega, slope * s.d_v);
+        WheelDerivative {
+            fx,
+            fx_d_omega,
+            fx_d_v,
+            omega_dot: (finite_or_zero(torque) - fx * t.radius - roll) / t.inertia,
+            omega_dot_d_omega: -(fx_d_omega * t.radius + roll_d_omega) / t.inertia,
+            omega_dot_d_v: -fx_d_v * t.radius / t.inertia,
+        }
+    }
 
     fn tyre() -> (Tyre, TyreData) {
         let d = VehicleData::default_data().unwrap();
@@ -423,15 +437,23 @@ mod tests {
         }
         // Wheel-equation partials: dFx/domega = dFx/ds ds/domega.
         let (omega, v, fz) = (21.0 / r, 20.0, 5000.0);
-        let w = t.wheel_derivative(100.0, omega, v, fz);
+        let w = wheel_derivative(&t, 100.0, omega, v, fz);
         let h = 1e-5;
-        let fd = (t.wheel_derivative(100.0, omega + h, v, fz).omega_dot
-            - t.wheel_derivative(100.0, omega - h, v, fz).omega_dot)
+        let fd = (wheel_derivative(&t, 100.0, omega + h, v, fz).omega_dot
+            - wheel_derivative(&t, 100.0, omega - h, v, fz).omega_dot)
             / (2.0 * h);
         assert!((fd / w.omega_dot_d_omega - 1.0).abs() < 1e-5, "{fd} {}", w.omega_dot_d_omega);
-        let fd = (t.wheel_derivative(100.0, omega, v + h, fz).fx - t.wheel_derivative(100.0, omega, v - h, fz).fx)
+        let fd = (wheel_derivative(&t, 100.0, omega, v + h, fz).fx - wheel_derivative(&t, 100.0, omega, v - h, fz).fx)
             / (2.0 * h);
         assert!((fd / w.fx_d_v - 1.0).abs() < 1e-5, "{fd} {}", w.fx_d_v);
+        // The plant's linearisation: these partials on the rising branch, none beyond the
+        // force peak (s = 0.5 here), where the slope is negative.
+        let lin = t.force_linearised(omega, v, fz);
+        assert_eq!((lin.fx, lin.fx_d_v), (w.fx, w.fx_d_v));
+        let beyond = t.force_linearised(40.0 / r, 20.0, fz);
+        assert!(t.force_and_slope(beyond.slip, fz).1 < 0.0, "beyond the peak at s = {}", beyond.slip);
+        assert_eq!((beyond.fx_d_omega, beyond.fx_d_v), (0.0, 0.0));
+        assert_eq!(beyond.fx, t.force(beyond.slip, fz));
     }
 
     #[test]
@@ -468,7 +490,7 @@ mod tests {
                 let (sb, dsb) = smooth_sign(omega * t.radius / t.slip_speed_min);
                 let torque = -brake * sb;
                 let d_torque = -brake * dsb * t.radius / t.slip_speed_min;
-                let w = t.wheel_derivative(torque, omega, v, fz);
+                let w = wheel_derivative(&t, torque, omega, v, fz);
                 // J = [[dw/dw, dw/dv], [dv/dw, dv/dv]], f = [omega_dot, Fx/m].
                 let j11 = w.omega_dot_d_omega + d_torque / t.inertia;
                 let (j12, j21, j22) = (w.omega_dot_d_v, w.fx_d_omega / mass, w.fx_d_v / mass);
