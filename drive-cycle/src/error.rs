@@ -1,7 +1,5 @@
 //! The loader's error: where (file and line) and what.
 
-use std::fmt;
-
 /// What went wrong; [`CycleError::message`] has the details.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
@@ -42,7 +40,8 @@ pub enum CycleErrorKind {
 /// An error of the cycle loader or of a cycle operation. `Display` gives
 /// `origin:line: message` (`origin: message` when no line applies), where `origin` is the
 /// file path (or the origin passed to [`crate::Cycle::from_csv_str`], or the cycle name).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{origin}{}: {message}", .line.map_or_else(String::new, |l| format!(":{l}")))]
 pub struct CycleError {
     origin: String,
     line: Option<usize>,
@@ -74,14 +73,3 @@ impl CycleError {
         &self.message
     }
 }
-
-impl fmt::Display for CycleError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.line {
-            Some(line) => write!(f, "{}:{}: {}", self.origin, line, self.message),
-            None => write!(f, "{}: {}", self.origin, self.message),
-        }
-    }
-}
-
-impl std::error::Error for CycleError {}

@@ -107,17 +107,10 @@ pub const DEFAULT_FILE_NAME: &str = "hev_default.toml";
 /// The default data set as shipped, compiled in for tests and tools.
 pub const DEFAULT_TOML: &str = include_str!("../../data/hev_default.toml");
 
-/// What is wrong with a data file.
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// What is wrong with a data file (the message names the file, the key and the rule).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
 pub struct DataError(pub String);
-
-impl std::fmt::Display for DataError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for DataError {}
 
 impl VehicleData {
     /// Parses and checks a data file's text; `origin` names it in error messages.
