@@ -90,6 +90,40 @@ fn names(name: &str, parameter: &str) -> bool {
     bare == parameter
 }
 
+/// The plant FMU's scalar overrides of data-file entries (`mass`, `bat_*`) and the entry
+/// each stands for: set this way they change the plant only, while the controller keeps
+/// the data file's value (its battery window, the PCS model).
+const PLANT_ONLY_OVERRIDES: [(&str, &str); 6] = [
+    ("mass", "data.vehicle.mass"),
+    ("bat_capacity", "data.battery.capacity"),
+    ("bat_power_charge_max", "data.battery.power_charge_max"),
+    ("bat_power_discharge_max", "data.battery.power_discharge_max"),
+    ("bat_current_charge_max", "data.battery.current_charge_max"),
+    ("bat_current_discharge_max", "data.battery.current_discharge_max"),
+];
+
+/// A warning for each setting of a plant-only override (`plant.bat_capacity=…` or
+/// `bat_capacity=…`, not 0), naming the `data.…` entry that changes both FMUs: the two FMUs
+/// would otherwise run different vehicles (the controller limits the battery power it
+/// commands by its own data; the plant applies what it is commanded).
+pub fn plant_only_warnings(settings: &[Setting]) -> Vec<String> {
+    settings
+        .iter()
+        .filter_map(|s| {
+            let name = s.name.strip_prefix("plant.").unwrap_or(&s.name);
+            let (_, entry) = PLANT_ONLY_OVERRIDES.iter().find(|(n, _)| *n == name)?;
+            let zero = s.value.trim().parse::<f64>().is_ok_and(|v| v == 0.0);
+            (!zero).then(|| {
+                format!(
+                    "hevsim: {}={} changes the plant only: the controller keeps the data file's value \
+                     (its battery limits and PCS model); set {entry}={} to change both FMUs",
+                    s.name, s.value, s.value
+                )
+            })
+        })
+        .collect()
+}
+
 /// Splits the `data.section.key` settings off `settings`. Without any, the data file is the
 /// one a `param_file` setting names, or the default, and the settings are returned as they
 /// are. With some, that file with the overrides applied (units and ranges checked) is
@@ -299,6 +333,32 @@ mod tests {
 
     fn set(name: &str, value: &str) -> Setting {
         Setting { name: name.into(), value: value.into() }
+    }
+
+    #[test]
+    fn plant_only_overrides_are_named_with_the_entry_for_both_fmus() {
+        let w = plant_only_warnings(&[
+            set("bat_capacity", "29.1"),
+            set("plant.bat_power_discharge_max", "60000"),
+            set("plant.mass", "0"),
+            set("hcu.strategy", "1"),
+            set("plant.soc_init", "0.5"),
+        ]);
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(
+            w[0].contains("bat_capacity=29.1 changes the plant only") && w[0].contains("data.battery.capacity=29.1")
+        );
+        assert!(w[1].contains("set data.battery.power_discharge_max=60000 to change both FMUs"), "{}", w[1]);
+        // Every entry named exists in the data file.
+        for (_, entry) in PLANT_ONLY_OVERRIDES {
+            let mut parts = entry.split('.').skip(1);
+            let (section, key) = (parts.next().unwrap_or(""), parts.next().unwrap_or(""));
+            let text = hev_data::DEFAULT_TOML;
+            let in_section = text.split("\n[").any(|block| {
+                block.starts_with(&format!("{section}]")) && block.lines().any(|l| l.starts_with(&format!("{key} =")))
+            });
+            assert!(in_section, "{entry} is not an entry of the data file");
+        }
     }
 
     #[test]

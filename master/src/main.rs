@@ -530,6 +530,10 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
     // data.SECTION.KEY settings: the changed data file in the output folder, for both FMUs.
     let (fmu_settings, vehicle_data) = hevsim::case::resolve_data(run_settings, &out.join("hev_data.toml"))?;
     let mut warnings = Vec::new();
+    for w in hevsim::case::plant_only_warnings(&fmu_settings) {
+        eprintln!("hevsim: warning: {}", w.trim_start_matches("hevsim: "));
+        warnings.push(w);
+    }
     if args.strategy == 0 && args.style != Style::Auto {
         let w = format!(
             "hevsim: --style {} is ignored: strategy 0 (the initial layout) has no driving styles; \

@@ -114,6 +114,24 @@ fn both_fmus_read_one_data_file() {
 }
 
 #[test]
+fn a_plant_only_override_is_a_warning_naming_the_entry_for_both() {
+    // Item 2's trap through an FMU parameter: the plant applies whatever the controller
+    // commands, so a plant-only battery limit would change nothing the user sees.
+    let dir = scratch("plant-only");
+    let o = dir.to_str().unwrap();
+    let r = hevsim(&["run", "--stop", "1", "--set", "bat_power_discharge_max=60000", "--out", o]);
+    assert!(r.ok, "{}", r.stderr);
+    assert!(r.stderr.contains("warning: bat_power_discharge_max=60000 changes the plant only"), "{}", r.stderr);
+    assert!(r.stderr.contains("set data.battery.power_discharge_max=60000 to change both FMUs"), "{}", r.stderr);
+    let s = summary(&dir);
+    assert!(s["warnings"].as_array().unwrap().iter().any(|w| w.as_str().unwrap().contains("changes the plant only")));
+    // The data-file entry changes both FMUs: no warning.
+    let r = hevsim(&["run", "--stop", "1", "--set", "data.battery.power_discharge_max=60000", "--out", o]);
+    assert!(r.ok && !r.stderr.contains("warning"), "{}", r.stderr);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn style_under_strategy_0_is_a_warning() {
     // Item 3.
     let dir = scratch("style");
