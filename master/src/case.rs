@@ -296,6 +296,7 @@ pub fn run_case(
         let duration = stimulus.duration();
         let stop = case.stop.unwrap_or(duration).min(duration);
         let rows = observers.iter().any(|o| o.wants_rows());
+        let setup_warnings = plant_only_warnings(&settings);
         let config = Config {
             step: case.step,
             // Without rows wanted one interval over the whole run.
@@ -315,7 +316,7 @@ pub fn run_case(
             step: case.step,
             fuel: fuel_data(&data),
             wall: started.elapsed().as_secs_f64(),
-            warnings: Vec::new(),
+            warnings: setup_warnings,
             planned,
             whole_cycle: (stop - duration).abs() < case.step,
         };

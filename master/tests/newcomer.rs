@@ -128,6 +128,21 @@ fn a_plant_only_override_is_a_warning_naming_the_entry_for_both() {
     // The data-file entry changes both FMUs: no warning.
     let r = hevsim(&["run", "--stop", "1", "--set", "data.battery.power_discharge_max=60000", "--out", o]);
     assert!(r.ok && !r.stderr.contains("warning"), "{}", r.stderr);
+    // A sweep over the plant-only override carries the warning in its table too.
+    let design = dir.join("design.toml");
+    let cycle = cycle("wltc_3b.csv");
+    std::fs::write(
+        &design,
+        format!(
+            "cycle = \"{cycle}\"\nstop = 1.0\n[[grid]]\nname = \"plant.bat_power_discharge_max\"\nvalues = [60000.0]\n"
+        ),
+    )
+    .unwrap();
+    let sweep = dir.join("sweep");
+    let r = hevsim(&["sweep", design.to_str().unwrap(), "--out", sweep.to_str().unwrap()]);
+    assert!(r.ok, "{}", r.stderr);
+    let table = std::fs::read_to_string(sweep.join("sweep.csv")).unwrap();
+    assert!(table.contains("changes the plant only"), "{table}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
