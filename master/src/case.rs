@@ -350,15 +350,12 @@ mod tests {
             w[0].contains("bat_capacity=29.1 changes the plant only") && w[0].contains("data.battery.capacity=29.1")
         );
         assert!(w[1].contains("set data.battery.power_discharge_max=60000 to change both FMUs"), "{}", w[1]);
-        // Every entry named exists in the data file.
+        // Every entry named is a data-file entry (the list `hevsim params` shows).
+        let keys: Vec<String> = hev_data::overrides::entries(hev_data::DEFAULT_TOML, "default")
+            .map(|e| e.into_iter().map(|e| format!("data.{}", e.key)).collect())
+            .unwrap_or_default();
         for (_, entry) in PLANT_ONLY_OVERRIDES {
-            let mut parts = entry.split('.').skip(1);
-            let (section, key) = (parts.next().unwrap_or(""), parts.next().unwrap_or(""));
-            let text = hev_data::DEFAULT_TOML;
-            let in_section = text.split("\n[").any(|block| {
-                block.starts_with(&format!("{section}]")) && block.lines().any(|l| l.starts_with(&format!("{key} =")))
-            });
-            assert!(in_section, "{entry} is not an entry of the data file");
+            assert!(keys.iter().any(|k| k == entry), "{entry} is not an entry of the data file");
         }
     }
 
