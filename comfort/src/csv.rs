@@ -2,6 +2,7 @@
 //! sample, the first column being time in seconds. Separator ',' (fields trimmed); empty lines
 //! and lines starting with '#' are skipped. Errors name the file and the 1-based line.
 
+use crate::error::ComfortError;
 use std::path::Path;
 
 /// One column of a CSV file against its time column.
@@ -16,46 +17,54 @@ pub struct TimeSeries {
 }
 
 /// Read column `column` of the CSV file at `path`.
-pub fn read_column(path: &Path, column: &str) -> Result<TimeSeries, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+pub fn read_column(path: &Path, column: &str) -> Result<TimeSeries, ComfortError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ComfortError::Read { path: path.display().to_string(), message: e.to_string() })?;
     parse_column(&text, column, &path.display().to_string())
 }
 
 /// Parse column `column` from CSV `text`; `source` names the input in error messages.
-pub fn parse_column(text: &str, column: &str, source: &str) -> Result<TimeSeries, String> {
+pub fn parse_column(text: &str, column: &str, source: &str) -> Result<TimeSeries, ComfortError> {
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (hline, header) = lines.next().ok_or_else(|| format!("{source}: no header line"))?;
+    let (hline, header) = lines.next().ok_or_else(|| ComfortError::NoHeader { input: source.to_string() })?;
     let names: Vec<&str> = header.split(',').map(|s| s.trim().trim_matches('"')).collect();
-    let col = names
-        .iter()
-        .position(|n| *n == column)
-        .ok_or_else(|| format!("{source}:{}: no column '{column}' (columns: {})", hline + 1, names.join(", ")))?;
+    let col = names.iter().position(|n| *n == column).ok_or_else(|| ComfortError::NoColumn {
+        at: format!("{source}:{}", hline + 1),
+        column: column.to_string(),
+        columns: names.join(", "),
+    })?;
     if col == 0 {
-        return Err(format!("{source}:{}: column '{column}' is the time column", hline + 1));
+        return Err(ComfortError::TimeColumn { at: format!("{source}:{}", hline + 1), column: column.to_string() });
     }
     let (mut t, mut x) = (Vec::new(), Vec::new());
     for (i, line) in lines {
         let ln = i + 1;
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         if fields.len() != names.len() {
-            return Err(format!("{source}:{ln}: {} fields, the header has {}", fields.len(), names.len()));
+            return Err(ComfortError::FieldCount {
+                at: format!("{source}:{ln}"),
+                fields: fields.len(),
+                header: names.len(),
+            });
         }
         let num = |k: usize| {
-            fields[k].parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                format!("{source}:{ln}: '{}' in column '{}' is not a finite number", fields[k], names[k])
+            fields[k].parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| ComfortError::NotANumber {
+                at: format!("{source}:{ln}"),
+                value: fields[k].to_string(),
+                column: names[k].to_string(),
             })
         };
         let (tv, xv) = (num(0)?, num(col)?);
         if let Some(&last) = t.last() {
             if tv <= last {
-                return Err(format!("{source}:{ln}: time {tv} s does not increase (previous {last} s)"));
+                return Err(ComfortError::TimeNotIncreasingAt { at: format!("{source}:{ln}"), t: tv, previous: last });
             }
         }
         t.push(tv);
         x.push(xv);
     }
     if t.len() < 2 {
-        return Err(format!("{source}: fewer than 2 samples"));
+        return Err(ComfortError::TooFewSamples { input: source.to_string() });
     }
     Ok(TimeSeries { name: column.to_string(), t, x })
 }
@@ -70,9 +79,9 @@ pub const UNIFORM_TOLERANCE: f64 = 1e-6;
 /// linearly interpolated. No anti-alias filter is applied when the file is sampled faster than
 /// `rate_hz`: content above rate/2 folds back (the weightings' band-limiting at 100 Hz does not
 /// help against that, it acts after the resampling).
-pub fn resample(ts: &TimeSeries, rate_hz: f64) -> Result<Vec<f64>, String> {
+pub fn resample(ts: &TimeSeries, rate_hz: f64) -> Result<Vec<f64>, ComfortError> {
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
-        return Err(format!("rate must be a positive number of Hz, got {rate_hz}"));
+        return Err(ComfortError::ResampleRate(rate_hz));
     }
     let dt = 1.0 / rate_hz;
     if ts.t.windows(2).all(|w| ((w[1] - w[0]) - dt).abs() <= UNIFORM_TOLERANCE * dt) {

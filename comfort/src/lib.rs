@@ -12,6 +12,7 @@
 //! See `docs/comfort.md`.
 
 pub mod csv;
+pub mod error;
 pub mod metrics;
 pub mod stream;
 pub mod tip_in;
@@ -19,6 +20,7 @@ pub mod weighting;
 
 use std::path::Path;
 
+pub use error::ComfortError;
 pub use metrics::{AxisFactors, Metrics};
 pub use stream::{MetricsAccumulator, WeightedMetrics};
 pub use tip_in::{tip_in_metrics, TipInConfig, TipInMetrics};
@@ -64,7 +66,12 @@ impl Report {
 
 /// Weight `x` (uniform at `rate_hz`; the filter starts in the steady state for the first sample,
 /// see [`WeightingFilter::prime`]) and compute the report fields.
-pub fn report_from_samples(x: &[f64], column: &str, weighting: Weighting, rate_hz: f64) -> Result<Report, String> {
+pub fn report_from_samples(
+    x: &[f64],
+    column: &str,
+    weighting: Weighting,
+    rate_hz: f64,
+) -> Result<Report, ComfortError> {
     let aw = WeightingFilter::new(weighting, rate_hz)?.filter_primed(x);
     let m = metrics::metrics(&aw, rate_hz);
     Ok(Report {
@@ -85,10 +92,16 @@ pub fn report_from_samples(x: &[f64], column: &str, weighting: Weighting, rate_h
 /// Read column `column` of the CSV at `path` (first column time in s), resample it to `rate_hz`
 /// (default [`DEFAULT_RATE_HZ`]) if its time step differs, apply `weighting` and compute the
 /// metrics.
-pub fn comfort_report(path: &Path, column: &str, weighting: Weighting, rate_hz: Option<f64>) -> Result<Report, String> {
+pub fn comfort_report(
+    path: &Path,
+    column: &str,
+    weighting: Weighting,
+    rate_hz: Option<f64>,
+) -> Result<Report, ComfortError> {
     let rate = rate_hz.unwrap_or(DEFAULT_RATE_HZ);
     let ts = csv::read_column(path, column)?;
-    let x = csv::resample(&ts, rate).map_err(|e| format!("{}: {e}", path.display()))?;
+    let x = csv::resample(&ts, rate)
+        .map_err(|e| ComfortError::InFile { path: path.display().to_string(), error: Box::new(e) })?;
     report_from_samples(&x, column, weighting, rate)
 }
 
@@ -97,26 +110,28 @@ pub const USAGE: &str = "comfort FILE.csv --column NAME --weighting Wb|Wc|Wd|We|
 
 /// The command line `FILE.csv --column NAME --weighting W [--rate HZ]` (arguments after the
 /// subcommand name): returns the report's JSON, or an error message that includes the usage.
-pub fn cli(args: &[String]) -> Result<String, String> {
+pub fn cli(args: &[String]) -> Result<String, ComfortError> {
+    let usage = |m: String| ComfortError::Usage(m);
     let (mut file, mut column, mut weighting, mut rate) = (None, None, None, None);
     let mut it = args.iter();
     while let Some(a) = it.next() {
-        let mut value = |name: &str| it.next().cloned().ok_or_else(|| format!("{name} needs a value\nusage: {USAGE}"));
+        let mut value =
+            |name: &str| it.next().cloned().ok_or_else(|| usage(format!("{name} needs a value\nusage: {USAGE}")));
         match a.as_str() {
             "--column" => column = Some(value("--column")?),
             "--weighting" => weighting = Some(value("--weighting")?.parse::<Weighting>()?),
             "--rate" => {
                 let v = value("--rate")?;
-                rate = Some(v.parse::<f64>().map_err(|_| format!("--rate: '{v}' is not a number"))?);
+                rate = Some(v.parse::<f64>().map_err(|_| usage(format!("--rate: '{v}' is not a number")))?);
             }
-            "-h" | "--help" => return Err(format!("usage: {USAGE}")),
-            s if s.starts_with("--") => return Err(format!("unknown option {s}\nusage: {USAGE}")),
+            "-h" | "--help" => return Err(usage(format!("usage: {USAGE}"))),
+            s if s.starts_with("--") => return Err(usage(format!("unknown option {s}\nusage: {USAGE}"))),
             s if file.is_none() => file = Some(s.to_string()),
-            s => return Err(format!("unexpected argument {s}\nusage: {USAGE}")),
+            s => return Err(usage(format!("unexpected argument {s}\nusage: {USAGE}"))),
         }
     }
-    let file = file.ok_or_else(|| format!("no CSV file given\nusage: {USAGE}"))?;
-    let column = column.ok_or_else(|| format!("--column is required\nusage: {USAGE}"))?;
-    let weighting = weighting.ok_or_else(|| format!("--weighting is required\nusage: {USAGE}"))?;
+    let file = file.ok_or_else(|| usage(format!("no CSV file given\nusage: {USAGE}")))?;
+    let column = column.ok_or_else(|| usage(format!("--column is required\nusage: {USAGE}")))?;
+    let weighting = weighting.ok_or_else(|| usage(format!("--weighting is required\nusage: {USAGE}")))?;
     Ok(comfort_report(Path::new(&file), &column, weighting, rate)?.to_json())
 }

@@ -4,6 +4,7 @@
 //! order and with the same operations as the slice functions, so the numbers are the same
 //! bit for bit (tested against them).
 
+use crate::error::ComfortError;
 use crate::metrics::{Metrics, TAU_FAST_S, TAU_SLOW_S};
 use crate::weighting::{Weighting, WeightingFilter};
 
@@ -88,7 +89,7 @@ pub struct WeightedMetrics {
 impl WeightedMetrics {
     /// Weighting `w` at the sampling rate `fs` [Hz]; an error where the filter cannot be
     /// realised at that rate (see [`WeightingFilter::new`]).
-    pub fn new(w: Weighting, fs: f64) -> Result<Self, String> {
+    pub fn new(w: Weighting, fs: f64) -> Result<Self, ComfortError> {
         Ok(WeightedMetrics { filter: WeightingFilter::new(w, fs)?, sums: MetricsAccumulator::new(fs) })
     }
 

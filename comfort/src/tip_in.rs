@@ -24,6 +24,8 @@
 //!   e.g. a kickdown); 0 for a monotone rise and also 0 for the oscillation of an underdamped
 //!   response after it has risen (that is measured by the peak-to-peak value).
 
+use crate::error::ComfortError;
+
 /// Thresholds of the tip-in / tip-out evaluation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TipInConfig {
@@ -121,22 +123,27 @@ fn crossing(t: &[f64], y: &[f64], level: f64, from: usize) -> Option<f64> {
 }
 
 /// Evaluate a tip-in or tip-out. `t` strictly increasing (s), `accel` in m/s², `pedal` in any unit.
-pub fn tip_in_metrics(t: &[f64], accel: &[f64], pedal: &[f64], cfg: &TipInConfig) -> Result<TipInMetrics, String> {
+pub fn tip_in_metrics(
+    t: &[f64],
+    accel: &[f64],
+    pedal: &[f64],
+    cfg: &TipInConfig,
+) -> Result<TipInMetrics, ComfortError> {
     let n = t.len();
     if accel.len() != n || pedal.len() != n {
-        return Err(format!("traces differ in length: t {n}, accel {}, pedal {}", accel.len(), pedal.len()));
+        return Err(ComfortError::TraceLengths { t: n, accel: accel.len(), pedal: pedal.len() });
     }
     if n < 3 {
-        return Err("tip-in evaluation needs at least 3 samples".into());
+        return Err(ComfortError::TooFewTipInSamples);
     }
     if t.windows(2).any(|w| w[1] <= w[0]) {
-        return Err("time must be strictly increasing".into());
+        return Err(ComfortError::TimeNotIncreasing);
     }
     let p_start = pedal[0];
     let i0 = pedal
         .iter()
         .position(|&p| (p - p_start).abs() > cfg.pedal_threshold)
-        .ok_or_else(|| format!("no pedal change larger than {} in the trace", cfg.pedal_threshold))?;
+        .ok_or(ComfortError::NoPedalChange(cfg.pedal_threshold))?;
     let s = if pedal[i0] > p_start { 1.0 } else { -1.0 };
     let t0 = t[i0];
     let pre: Vec<f64> = (0..i0).filter(|&i| t[i] >= t0 - cfg.pre_window_s).map(|i| accel[i]).collect();

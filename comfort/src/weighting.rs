@@ -19,6 +19,7 @@
 //! bilinear transform is kept for comparison: it is exact at each stage's own corner frequency
 //! but its frequency compression costs about 3.3 % at 100 Hz for fs = 1 kHz.
 
+use crate::error::ComfortError;
 use std::f64::consts::{PI, SQRT_2};
 use std::fmt;
 use std::str::FromStr;
@@ -154,11 +155,11 @@ impl fmt::Display for Weighting {
 }
 
 impl FromStr for Weighting {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = ComfortError;
+    fn from_str(s: &str) -> Result<Self, ComfortError> {
         Weighting::ALL.iter().copied().find(|w| w.name().eq_ignore_ascii_case(s.trim())).ok_or_else(|| {
             let names: Vec<&str> = Weighting::ALL.iter().map(|w| w.name()).collect();
-            format!("unknown weighting '{s}' (expected one of {})", names.join(", "))
+            ComfortError::UnknownWeighting { name: s.to_string(), expected: names.join(", ") }
         })
     }
 }
@@ -407,26 +408,22 @@ pub struct WeightingFilter {
 
 impl WeightingFilter {
     /// The filter with the default discretisation ([`Discretisation::MatchedMagnitude`]).
-    pub fn new(weighting: Weighting, fs: f64) -> Result<Self, String> {
+    pub fn new(weighting: Weighting, fs: f64) -> Result<Self, ComfortError> {
         Self::with_discretisation(weighting, fs, Discretisation::default())
     }
 
     /// The filter with a chosen discretisation. The sampling rate must exceed twice every
     /// stage's characteristic frequency (for the weightings with f2 = 100 Hz: fs > 200 Hz;
     /// the validation against ISO 8041 is for fs = 1 kHz).
-    pub fn with_discretisation(weighting: Weighting, fs: f64, disc: Discretisation) -> Result<Self, String> {
+    pub fn with_discretisation(weighting: Weighting, fs: f64, disc: Discretisation) -> Result<Self, ComfortError> {
         if !(fs.is_finite() && fs > 0.0) {
-            return Err(format!("sampling rate must be a positive number of Hz, got {fs}"));
+            return Err(ComfortError::SamplingRate(fs));
         }
         let stages = weighting.analog_stages();
         let mut sections = Vec::with_capacity(stages.len());
         for s in &stages {
             if s.corner_hz >= fs / 2.0 {
-                return Err(format!(
-                    "{weighting}: sampling rate {fs} Hz too low for the stage at {} Hz (needs more than {} Hz)",
-                    s.corner_hz,
-                    2.0 * s.corner_hz
-                ));
+                return Err(ComfortError::SamplingRateTooLow { weighting, fs, corner_hz: s.corner_hz });
             }
             sections.push(match disc {
                 Discretisation::MatchedMagnitude => Biquad::matched_magnitude(s, fs, s.corner_hz),
@@ -495,6 +492,6 @@ impl WeightingFilter {
 }
 
 /// Apply `weighting` to `x` sampled at `fs` (filter starts at rest).
-pub fn weight(x: &[f64], weighting: Weighting, fs: f64) -> Result<Vec<f64>, String> {
+pub fn weight(x: &[f64], weighting: Weighting, fs: f64) -> Result<Vec<f64>, ComfortError> {
     Ok(WeightingFilter::new(weighting, fs)?.filter(x))
 }

@@ -18,13 +18,13 @@ fn tmp(name: &str, text: &str) -> PathBuf {
 
 #[test]
 fn parse_errors_name_file_and_line() {
-    let e = parse_column("time,a\n0,1\n0.1,x\n", "a", "f.csv").unwrap_err();
+    let e = parse_column("time,a\n0,1\n0.1,x\n", "a", "f.csv").unwrap_err().to_string();
     assert!(e.starts_with("f.csv:3:") && e.contains("'x'"), "{e}");
-    let e = parse_column("time,a\n0,1\n0.1\n", "a", "f.csv").unwrap_err();
+    let e = parse_column("time,a\n0,1\n0.1\n", "a", "f.csv").unwrap_err().to_string();
     assert!(e.starts_with("f.csv:3:"), "{e}");
-    let e = parse_column("time,a\n0,1\n0,2\n", "a", "f.csv").unwrap_err();
+    let e = parse_column("time,a\n0,1\n0,2\n", "a", "f.csv").unwrap_err().to_string();
     assert!(e.starts_with("f.csv:3:") && e.contains("does not increase"), "{e}");
-    let e = parse_column("time,a\n0,1\n", "b", "f.csv").unwrap_err();
+    let e = parse_column("time,a\n0,1\n", "b", "f.csv").unwrap_err().to_string();
     assert!(e.starts_with("f.csv:1:") && e.contains("columns: time, a"), "{e}");
     let ts = parse_column("# comment\ntime, a ,b\n\n0,1,5\n0.5,2,6\n", "b", "f.csv").unwrap();
     assert_eq!(ts.t, vec![0.0, 0.5]);
@@ -79,7 +79,7 @@ fn report_of_a_sine_file() {
     let out: serde_json::Value = serde_json::from_str(&cli(&args).unwrap()).unwrap();
     assert_eq!(out["weighting"], "Wd");
     assert_eq!(out["rate_hz"], 500.0);
-    let e = cli(&[p.to_str().unwrap().to_string(), "--weighting".into(), "Wk".into()]).unwrap_err();
+    let e = cli(&[p.to_str().unwrap().to_string(), "--weighting".into(), "Wk".into()]).unwrap_err().to_string();
     assert!(e.contains("--column") && e.contains("usage"), "{e}");
     // The same signal sampled at 100 Hz: linear interpolation to 1 kHz attenuates 8 Hz by about 2 %
     // (documented in docs/comfort.md).
@@ -97,6 +97,6 @@ fn report_of_a_sine_file() {
     let pz = tmp("offset.csv", &text);
     let rz = comfort_report(&pz, "a_z", Weighting::Wk, None).unwrap();
     assert!((rz.a_wt - r.a_wt).abs() < 1e-9 && (rz.a_wf_max - r.a_wf_max).abs() < 1e-9, "{rz:?}");
-    let e = comfort_report(&p, "nope", Weighting::Wk, None).unwrap_err();
+    let e = comfort_report(&p, "nope", Weighting::Wk, None).unwrap_err().to_string();
     assert!(e.contains("sine.csv:1:"), "{e}");
 }

@@ -90,7 +90,7 @@ fn digital_response_other_rates() {
 
 #[test]
 fn rate_too_low_is_an_error() {
-    let e = WeightingFilter::new(Weighting::Wk, 150.0).unwrap_err();
+    let e = WeightingFilter::new(Weighting::Wk, 150.0).unwrap_err().to_string();
     assert!(e.contains("too low"), "{e}");
     assert!(WeightingFilter::new(Weighting::Wk, 0.0).is_err());
     assert!(WeightingFilter::new(Weighting::Wf, 10.0).is_ok());
@@ -102,7 +102,7 @@ fn names_parse() {
         assert_eq!(w.name().parse::<Weighting>().unwrap(), w);
     }
     assert_eq!("wk".parse::<Weighting>().unwrap(), Weighting::Wk);
-    assert!("Wx".parse::<Weighting>().unwrap_err().contains("Wk"));
+    assert!("Wx".parse::<Weighting>().unwrap_err().to_string().contains("Wk"));
 }
 
 #[test]

@@ -75,7 +75,7 @@ pub enum Reason {
 
 /// Table 3.1 battery limits used in the TCs [W, A]; charge limits negative.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Limits {
+pub struct TcLimits {
     pub p_chg: f64,
     pub p_dchg: f64,
     pub i_chg: f64,
@@ -113,7 +113,7 @@ pub const TC5_CURRENT_MARGIN: f64 = 40.0;
 /// TC1 (3.64): start — EM power or current near the discharge limits, or kickdown, while
 /// the battery is not near its charge limits. Written clause by clause as printed (3.64).
 #[allow(clippy::nonminimal_bool)]
-pub fn tc1(l: &Limits, s: &Signals, p_kickdown: f64) -> bool {
+pub fn tc1(l: &TcLimits, s: &Signals, p_kickdown: f64) -> bool {
     (s.p_em > l.p_dchg - TC1_POWER_MARGIN && s.p_bat > l.p_chg + 5000.0 && s.i_bat > l.i_chg + 10.0)
         || (s.i_em > l.i_dchg - TC1_CURRENT_MARGIN && s.p_bat > l.p_chg + 5000.0 && s.i_bat > l.i_chg + 10.0)
         || (s.p_em_pedal > p_kickdown && s.p_bat > l.p_chg + 5000.0 && s.i_bat > l.i_chg + 10.0)
@@ -125,32 +125,32 @@ pub fn tc2(s: &Signals, w_idle: f64) -> bool {
 }
 
 /// TC3 (3.66): enter the hysteresis — EM power and current well below the discharge limits.
-pub fn tc3(l: &Limits, s: &Signals) -> bool {
+pub fn tc3(l: &TcLimits, s: &Signals) -> bool {
     s.p_em < l.p_dchg - TC1_POWER_MARGIN && s.i_em < l.i_dchg - TC1_CURRENT_MARGIN
 }
 
 /// A stop the PCS schedules (strategy 2): TC3 with the same 10 kW / 10 A band below it that
 /// separates TC3 from TC5 in (3.66)/(3.68), so that a demand hovering at TC1's start
 /// threshold (P_dchg − 30 kW) does not stop and restart the ICE every few tenths of a second.
-pub fn scheduled_stop(l: &Limits, s: &Signals) -> bool {
+pub fn scheduled_stop(l: &TcLimits, s: &Signals) -> bool {
     let band = (TC1_POWER_MARGIN - TC5_POWER_MARGIN, TC1_CURRENT_MARGIN - TC5_CURRENT_MARGIN);
     s.p_em < l.p_dchg - TC1_POWER_MARGIN - band.0 && s.i_em < l.i_dchg - TC1_CURRENT_MARGIN - band.1
 }
 
 /// TC4 (3.67): overcharging — straight to off, no hysteresis.
-pub fn tc4(l: &Limits, s: &Signals) -> bool {
+pub fn tc4(l: &TcLimits, s: &Signals) -> bool {
     s.p_bat < l.p_chg || s.i_bat < l.i_chg
 }
 
 /// TC5 (3.68): leave the hysteresis back to on — the discharge demand rises again.
-pub fn tc5(l: &Limits, s: &Signals) -> bool {
+pub fn tc5(l: &TcLimits, s: &Signals) -> bool {
     s.p_em > l.p_dchg - TC5_POWER_MARGIN && s.i_em > l.i_dchg - TC5_CURRENT_MARGIN
 }
 
 /// TC6 (3.69): stop from the hysteresis — low demand while braking, `after(1, sec)`
 /// (`after_elapsed`: the time in the hysteresis state has reached 1 s), or the battery near
 /// its charge limits.
-pub fn tc6(l: &Limits, s: &Signals, after_elapsed: bool) -> bool {
+pub fn tc6(l: &TcLimits, s: &Signals, after_elapsed: bool) -> bool {
     ((tc3(l, s) && s.p_driver < 0.0) && after_elapsed) || (s.p_bat < l.p_chg + 5000.0) || (s.i_bat < l.i_chg + 10.0)
 }
 
@@ -184,7 +184,7 @@ pub struct IceMachineState {
 /// Parameters of the state machine.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IceMachine {
-    pub limits: Limits,
+    pub limits: TcLimits,
     pub p_kickdown: f64,
     pub w_idle: f64,
     pub hysteresis_time: f64,
@@ -198,7 +198,7 @@ impl IceMachine {
     pub fn from_data(data: &VehicleData) -> Self {
         let (b, s) = (&data.battery, &data.strategy);
         IceMachine {
-            limits: Limits {
+            limits: TcLimits {
                 p_chg: b.power_charge_max.value,
                 p_dchg: b.power_discharge_max.value,
                 i_chg: b.current_charge_max.value,
@@ -328,7 +328,7 @@ pub struct PowerWindow {
 #[derive(Clone, Debug, PartialEq)]
 pub struct BatteryLimits {
     pub battery: hev_data::Battery,
-    pub limits: Limits,
+    pub limits: TcLimits,
     pub soc_min: f64,
     pub soc_max: f64,
     /// Width of the SOC band over which charging (below SOC_max) and discharging (above
@@ -385,7 +385,7 @@ mod tests {
         Signals { p_em: 10e3, i_em: 30.0, p_bat: 5e3, i_bat: 15.0, p_em_pedal: 0.2, p_driver: 0.2, w_ice: 300.0 }
     }
 
-    const L: Limits = Limits { p_chg: -50e3, p_dchg: 80e3, i_chg: -148.0, i_dchg: 300.0 };
+    const L: TcLimits = TcLimits { p_chg: -50e3, p_dchg: 80e3, i_chg: -148.0, i_dchg: 300.0 };
     const EPS: f64 = 1e-6;
 
     #[test]

@@ -285,38 +285,71 @@ const fn slot_of(table: &[Variable], name: &str, kind: Kind) -> usize {
 }
 
 /// Declares an FMU's variables once: the table (the value reference of a variable is its
-/// position) and, per variable, the typed handle the model reads and writes it through, as
+/// position), per variable the typed handle the model reads and writes it through, and the
+/// mapping between the variables and the model's input and output structs, as
 /// Reference-FMUs' `config.h` does for C.
 ///
 /// ```
 /// use fmi_shell::Causality::*;
+/// pub struct In { pub ice_on: bool }
+/// pub struct Out { pub soc: f64 }
 /// fmi_shell::variable_table! {
 ///     /// The table.
 ///     pub const VARIABLES = [
 ///         SOC_INIT = real("soc_init", Parameter, "Initial SOC").start(0.9).unit("1");
-///         ICE_ON = boolean("ice_on", Input, "ICE enabled");
+///         ICE_ON = boolean("ice_on", Input, "ICE enabled") <= ice_on;
+///         SOC = real("soc", Output, "State of charge").unit("1") => out.soc;
 ///     ];
+///     inputs fn read_inputs(io) -> In;
+///     outputs fn write_outputs(io, out: &Out);
 /// }
-/// assert_eq!((VARIABLES.len(), SOC_INIT, ICE_ON), (2, fmi_shell::RealVar(0), fmi_shell::BooleanVar(0)));
+/// assert_eq!((VARIABLES.len(), SOC_INIT, ICE_ON), (3, fmi_shell::RealVar(0), fmi_shell::BooleanVar(0)));
+/// let mut io = fmi_shell::Values::from_table(VARIABLES);
+/// write_outputs(&mut io, &Out { soc: 0.7 });
+/// io[ICE_ON] = true;
+/// assert_eq!((io[SOC], read_inputs(&io).ice_on), (0.7, true));
 /// ```
 ///
 /// Each entry is `HANDLE = kind("name", causality, "description")` with any builder calls of
 /// [`Variable`] after it; `kind` is `real`, `integer`, `boolean` or `string`, and `HANDLE` a
 /// [`RealVar`], [`IntegerVar`], [`BooleanVar`] or [`StringVar`] (found by name at compile
-/// time: a handle of the wrong kind does not compile).
+/// time: a handle of the wrong kind does not compile). An entry may end in `<= field`: the
+/// variable is that field of the input struct, which the reader declared after the table as
+/// `inputs fn NAME(io) -> Struct;` builds (a field left out, or one the struct does not have,
+/// does not compile); or in `=> expression`: the writer `outputs fn NAME(io, arguments);`
+/// stores the expression, written in the writer's arguments, into the variable.
 #[macro_export]
 macro_rules! variable_table {
     (
         $(#[$meta:meta])*
         $vis:vis const $table:ident = [
-            $( $handle:ident = $kind:ident ( $name:literal $(, $arg:expr)* $(,)? ) $( . $method:ident ( $($marg:expr),* $(,)? ) )* ; )*
+            $( $handle:ident = $kind:ident ( $name:literal $(, $arg:expr)* $(,)? ) $( . $method:ident ( $($marg:expr),* $(,)? ) )*
+               $( <= $field:ident )? $( => $value:expr )? ; )*
         ];
+        $( inputs $rvis:vis fn $read:ident ( $rio:ident ) -> $input:ident ; )?
+        $( outputs $wvis:vis fn $write:ident ( $wio:ident $(, $warg:ident : $wty:ty)* $(,)? ) ; )?
     ) => {
         $(#[$meta])*
         $vis const $table: &[$crate::Variable] = &[
             $( $crate::Variable::$kind($name $(, $arg)*) $( .$method($($marg),*) )* ),*
         ];
         $( $crate::variable_table!(@handle $vis $table $handle $kind $name); )*
+        $crate::variable_table!(@reader [$( $rvis fn $read($rio) -> $input )?] [$( $handle $( <= $field )? ; )*]);
+        $crate::variable_table!(@writer [$( $wvis fn $write($wio $(, $warg: $wty)*) )?] [$( $handle $( => $value )? ; )*]);
+    };
+    (@reader [] [$($entries:tt)*]) => {};
+    (@reader [$rvis:vis fn $read:ident ($rio:ident) -> $input:ident] [$( $handle:ident $( <= $field:ident )? ; )*]) => {
+        /// The model's inputs from the input variables (the table's `<=` entries).
+        $rvis fn $read($rio: &$crate::Values) -> $input {
+            $input { $( $( $field: $rio[$handle], )? )* }
+        }
+    };
+    (@writer [] [$($entries:tt)*]) => {};
+    (@writer [$wvis:vis fn $write:ident ($wio:ident $(, $warg:ident : $wty:ty)*)] [$( $handle:ident $( => $value:expr )? ; )*]) => {
+        /// Stores the model's outputs into the output variables (the table's `=>` entries).
+        $wvis fn $write($wio: &mut $crate::Values $(, $warg: $wty)*) {
+            $( $( $wio[$handle] = $value; )? )*
+        }
     };
     (@handle $vis:vis $table:ident $handle:ident real $name:literal) => {
         $vis const $handle: $crate::RealVar = $crate::real_var($table, $name);

@@ -13,7 +13,7 @@
 pub mod variables;
 
 use fmi_shell::{Environment, FmuInfo, Logger, Model, ModelError, Values};
-use hev_controller::{Inputs, Outputs, Strategy, StrategyState};
+use hev_controller::{Strategy, StrategyState};
 use hev_data::VehicleData;
 use serde::{Deserialize, Serialize};
 
@@ -80,42 +80,6 @@ mode map's ICE request; kickdown, the battery limits and the SOC guards still st
 <code>w_ice_target</code> is the ICE target speed.</p>\n<p>The outputs are computed in each <code>fmi2DoStep</code> from the inputs at its \
 start (no direct feed-through); before the first step they are zero (false), except <code>style</code> and, with \
 strategy 2, <code>pcs_ice_on</code> / <code>pcs_soc_plan</code> (the plan's first step).</p>\n";
-
-/// The strategy's inputs from the FMU's input variables.
-fn inputs(io: &Values) -> Inputs {
-    Inputs {
-        pedal_acc: io[PEDAL_ACC],
-        pedal_brake: io[PEDAL_BRAKE],
-        v_veh: io[V_VEH],
-        a_veh: io[A_VEH],
-        w_ice: io[W_ICE],
-        w_em: io[W_EM],
-        soc: io[SOC],
-        u_bat: io[U_BAT],
-        i_bat: io[I_BAT],
-        p_bat: io[P_BAT],
-        temp_bat: io[TEMP_BAT],
-        v_limit: io[V_LIMIT],
-    }
-}
-
-fn write_outputs(out: &Outputs, starts: u32, io: &mut Values) {
-    io[ICE_ON] = out.ice_on;
-    io[ICE_PEDAL] = out.ice_pedal;
-    io[EG_TORQUE_DEM] = out.eg_torque_dem;
-    io[EM_TORQUE_DEM] = out.em_torque_dem;
-    io[CLUTCH_CMD] = out.clutch_cmd;
-    io[BRAKE_TORQUE_DEM] = out.brake_torque_dem;
-    io[MODE] = out.mode as i32;
-    io[ICE_STATE] = out.ice_state as i32;
-    io[W_ICE_TARGET] = out.w_ice_target;
-    io[EM_TORQUE_REQUEST] = out.em_torque_request;
-    io[P_ICE_DEM] = out.p_ice_dem;
-    io[P_BAT_MAX] = out.window.discharge;
-    io[P_BAT_MIN] = out.window.charge;
-    io[ICE_STARTS] = i32::try_from(starts).unwrap_or(i32::MAX);
-    io[STYLE] = out.style;
-}
 
 impl Model for Hcu {
     type State = HcuState;
@@ -219,8 +183,8 @@ impl Model for Hcu {
             }
             _ => None,
         };
-        let out = self.controller.step_planned(&mut state.strategy, &inputs(io), h, plan);
-        write_outputs(&out, state.strategy.ice.starts, io);
+        let out = self.controller.step_planned(&mut state.strategy, &read_inputs(io), h, plan);
+        write_outputs(io, &out, state.strategy.ice.starts);
         state.steps += 1;
         Ok(())
     }

@@ -10,7 +10,7 @@ pub mod variables;
 use fmi_shell::{Environment, FmuInfo, Logger, Model, ModelError, Values};
 use hev_data::{Quantity, VehicleData};
 
-use hev_plant::{DriverMode, Plant, PlantInputs, PlantState};
+use hev_plant::{DriverMode, Plant, PlantState};
 
 use crate::variables::*;
 
@@ -57,52 +57,11 @@ impl VehiclePlant {
     }
 }
 
-/// The plant inputs from the FMU's input variables.
-fn inputs(io: &Values) -> PlantInputs {
-    PlantInputs {
-        v_cycle: io[V_CYCLE],
-        grade: io[GRADE],
-        pedal_acc_in: io[PEDAL_ACC_IN],
-        pedal_brake_in: io[PEDAL_BRAKE_IN],
-        ice_on: io[ICE_ON],
-        ice_pedal: io[ICE_PEDAL],
-        eg_torque_dem: io[EG_TORQUE_DEM],
-        em_torque_dem: io[EM_TORQUE_DEM],
-        clutch_cmd: io[CLUTCH_CMD],
-        brake_torque_dem: io[BRAKE_TORQUE_DEM],
-    }
-}
-
 impl VehiclePlant {
     /// Writes every output variable: the plant's outputs after the step that had the
     /// ignition command `io[ICE_ON]`.
     fn write_outputs(&self, s: &PlantState, io: &mut Values) {
-        let o = self.plant.outputs(s, io[ICE_ON]);
-        io[PEDAL_ACC] = o.pedal_acc;
-        io[PEDAL_BRAKE] = o.pedal_brake;
-        io[V_VEH] = o.v_veh;
-        io[A_VEH] = o.a_veh;
-        io[DISTANCE] = o.distance;
-        io[W_ICE] = o.w_ice;
-        io[W_EG] = o.w_eg;
-        io[W_EM] = o.w_em;
-        io[T_ICE] = o.t_ice;
-        io[T_EG] = o.t_eg;
-        io[T_EM] = o.t_em;
-        io[SOC] = o.soc;
-        io[U_BAT] = o.u_bat;
-        io[I_BAT] = o.i_bat;
-        io[P_BAT] = o.p_bat;
-        io[TEMP_BAT] = o.temp_bat;
-        io[FUEL_RATE] = o.fuel_rate;
-        io[FUEL_MASS] = o.fuel_mass;
-        io[CLUTCH_LOCKED] = o.clutch_locked;
-        io[A_SEAT_X] = o.a_seat_x;
-        io[A_SEAT_Z] = o.a_seat_z;
-        io[PITCH] = o.pitch;
-        io[SLIP_FRONT] = o.slip_front;
-        io[SLIP_REAR] = o.slip_rear;
-        io[ICE_PHASE] = o.ice_phase as i32;
+        write_plant_outputs(io, &self.plant.outputs(s, io[ICE_ON]));
     }
 }
 
@@ -164,7 +123,7 @@ impl Model for VehiclePlant {
         io: &mut Values,
         _log: &Logger,
     ) -> Result<(), ModelError> {
-        self.plant.communication_step(state, &inputs(io), h);
+        self.plant.communication_step(state, &read_inputs(io), h);
         if !(state.v.is_finite() && state.omega_ice.is_finite() && state.battery.soc.is_finite()) {
             return Err(ModelError::new("the plant state became non-finite (numerical failure)"));
         }

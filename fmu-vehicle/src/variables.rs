@@ -2,6 +2,7 @@
 //! documentation and the value store are generated.
 
 use fmi_shell::Causality::*;
+use hev_plant::{PlantInputs, PlantOutputs};
 
 fmi_shell::variable_table! {
     /// Every variable of `hev_vehicle`; the value reference is the position in this list.
@@ -49,42 +50,42 @@ fmi_shell::variable_table! {
         // --- inputs: drive cycle and open-loop pedals ---------------------------------------
         V_CYCLE = real("v_cycle", Input, "Drive-cycle speed the driver follows (driver_mode 0)")
             .unit("m/s")
-            .range(0.0, 100.0);
-        GRADE = real("grade", Input, "Road grade angle, positive uphill").unit("rad").range(-0.5, 0.5);
-        PEDAL_ACC_IN = real("pedal_acc_in", Input, "Accelerator pedal in open loop (driver_mode 1)").unit("1").range(0.0, 1.0);
-        PEDAL_BRAKE_IN = real("pedal_brake_in", Input, "Brake pedal in open loop (driver_mode 1)").unit("1").range(0.0, 1.0);
+            .range(0.0, 100.0) <= v_cycle;
+        GRADE = real("grade", Input, "Road grade angle, positive uphill").unit("rad").range(-0.5, 0.5) <= grade;
+        PEDAL_ACC_IN = real("pedal_acc_in", Input, "Accelerator pedal in open loop (driver_mode 1)").unit("1").range(0.0, 1.0) <= pedal_acc_in;
+        PEDAL_BRAKE_IN = real("pedal_brake_in", Input, "Brake pedal in open loop (driver_mode 1)").unit("1").range(0.0, 1.0) <= pedal_brake_in;
         // --- inputs: actuator commands from the HCU ----------------------------------------
-        ICE_ON = boolean("ice_on", Input, "ICE fuel and ignition enabled");
-        ICE_PEDAL = real("ice_pedal", Input, "ICE load pedal").unit("1").range(0.0, 1.0);
-        EG_TORQUE_DEM = real("eg_torque_dem", Input, "Generator EMG (EG) torque demand, > 0 motoring").unit("N.m");
-        EM_TORQUE_DEM = real("em_torque_dem", Input, "Traction EMG (EM) torque demand, > 0 motoring").unit("N.m");
-        CLUTCH_CMD = real("clutch_cmd", Input, "Clutch engagement command, 0 open .. 1 closed").unit("1").range(0.0, 1.0);
-        BRAKE_TORQUE_DEM = real("brake_torque_dem", Input, "Friction brake torque demand at the wheels").unit("N.m").min(0.0);
+        ICE_ON = boolean("ice_on", Input, "ICE fuel and ignition enabled") <= ice_on;
+        ICE_PEDAL = real("ice_pedal", Input, "ICE load pedal").unit("1").range(0.0, 1.0) <= ice_pedal;
+        EG_TORQUE_DEM = real("eg_torque_dem", Input, "Generator EMG (EG) torque demand, > 0 motoring").unit("N.m") <= eg_torque_dem;
+        EM_TORQUE_DEM = real("em_torque_dem", Input, "Traction EMG (EM) torque demand, > 0 motoring").unit("N.m") <= em_torque_dem;
+        CLUTCH_CMD = real("clutch_cmd", Input, "Clutch engagement command, 0 open .. 1 closed").unit("1").range(0.0, 1.0) <= clutch_cmd;
+        BRAKE_TORQUE_DEM = real("brake_torque_dem", Input, "Friction brake torque demand at the wheels").unit("N.m").min(0.0) <= brake_torque_dem;
         // --- outputs ------------------------------------------------------------------------
-        PEDAL_ACC = real("pedal_acc", Output, "Accelerator pedal the driver applies").unit("1");
-        PEDAL_BRAKE = real("pedal_brake", Output, "Brake pedal the driver applies").unit("1");
-        V_VEH = real("v_veh", Output, "Vehicle speed").unit("m/s");
-        A_VEH = real("a_veh", Output, "Vehicle longitudinal acceleration").unit("m/s2");
-        DISTANCE = real("distance", Output, "Distance travelled").unit("m");
-        W_ICE = real("w_ice", Output, "ICE crankshaft speed").unit("rad/s");
-        W_EG = real("w_eg", Output, "Generator EMG speed").unit("rad/s");
-        W_EM = real("w_em", Output, "Traction EMG speed").unit("rad/s");
-        T_ICE = real("t_ice", Output, "ICE torque delivered").unit("N.m");
-        T_EG = real("t_eg", Output, "Generator EMG torque delivered").unit("N.m");
-        T_EM = real("t_em", Output, "Traction EMG torque delivered").unit("N.m");
-        SOC = real("soc", Output, "Battery state of charge").unit("1").start(0.9);
-        U_BAT = real("u_bat", Output, "Battery terminal voltage").unit("V");
-        I_BAT = real("i_bat", Output, "Battery current, > 0 discharging").unit("A");
-        P_BAT = real("p_bat", Output, "Battery terminal power, > 0 discharging").unit("W");
-        TEMP_BAT = real("temp_bat", Output, "Battery temperature").unit("degC").start(25.0);
-        FUEL_RATE = real("fuel_rate", Output, "Fuel mass flow").unit("kg/s");
-        FUEL_MASS = real("fuel_mass", Output, "Fuel mass consumed").unit("kg");
-        CLUTCH_LOCKED = boolean("clutch_locked", Output, "Clutch sticking (locked)");
-        A_SEAT_X = real("a_seat_x", Output, "Longitudinal acceleration at the driver's seat").unit("m/s2");
-        A_SEAT_Z = real("a_seat_z", Output, "Vertical acceleration at the driver's seat").unit("m/s2");
-        PITCH = real("pitch", Output, "Body pitch angle, positive nose down").unit("rad");
-        SLIP_FRONT = real("slip_front", Output, "Longitudinal slip of the front (driven) tyres").unit("1");
-        SLIP_REAR = real("slip_rear", Output, "Longitudinal slip of the rear tyres").unit("1");
+        PEDAL_ACC = real("pedal_acc", Output, "Accelerator pedal the driver applies").unit("1") => o.pedal_acc;
+        PEDAL_BRAKE = real("pedal_brake", Output, "Brake pedal the driver applies").unit("1") => o.pedal_brake;
+        V_VEH = real("v_veh", Output, "Vehicle speed").unit("m/s") => o.v_veh;
+        A_VEH = real("a_veh", Output, "Vehicle longitudinal acceleration").unit("m/s2") => o.a_veh;
+        DISTANCE = real("distance", Output, "Distance travelled").unit("m") => o.distance;
+        W_ICE = real("w_ice", Output, "ICE crankshaft speed").unit("rad/s") => o.w_ice;
+        W_EG = real("w_eg", Output, "Generator EMG speed").unit("rad/s") => o.w_eg;
+        W_EM = real("w_em", Output, "Traction EMG speed").unit("rad/s") => o.w_em;
+        T_ICE = real("t_ice", Output, "ICE torque delivered").unit("N.m") => o.t_ice;
+        T_EG = real("t_eg", Output, "Generator EMG torque delivered").unit("N.m") => o.t_eg;
+        T_EM = real("t_em", Output, "Traction EMG torque delivered").unit("N.m") => o.t_em;
+        SOC = real("soc", Output, "Battery state of charge").unit("1").start(0.9) => o.soc;
+        U_BAT = real("u_bat", Output, "Battery terminal voltage").unit("V") => o.u_bat;
+        I_BAT = real("i_bat", Output, "Battery current, > 0 discharging").unit("A") => o.i_bat;
+        P_BAT = real("p_bat", Output, "Battery terminal power, > 0 discharging").unit("W") => o.p_bat;
+        TEMP_BAT = real("temp_bat", Output, "Battery temperature").unit("degC").start(25.0) => o.temp_bat;
+        FUEL_RATE = real("fuel_rate", Output, "Fuel mass flow").unit("kg/s") => o.fuel_rate;
+        FUEL_MASS = real("fuel_mass", Output, "Fuel mass consumed").unit("kg") => o.fuel_mass;
+        CLUTCH_LOCKED = boolean("clutch_locked", Output, "Clutch sticking (locked)") => o.clutch_locked;
+        A_SEAT_X = real("a_seat_x", Output, "Longitudinal acceleration at the driver's seat").unit("m/s2") => o.a_seat_x;
+        A_SEAT_Z = real("a_seat_z", Output, "Vertical acceleration at the driver's seat").unit("m/s2") => o.a_seat_z;
+        PITCH = real("pitch", Output, "Body pitch angle, positive nose down").unit("rad") => o.pitch;
+        SLIP_FRONT = real("slip_front", Output, "Longitudinal slip of the front (driven) tyres").unit("1") => o.slip_front;
+        SLIP_REAR = real("slip_rear", Output, "Longitudinal slip of the rear tyres").unit("1") => o.slip_rear;
         ICE_PHASE = integer(
             "ice_phase",
             Output,
@@ -92,7 +93,7 @@ fmi_shell::variable_table! {
              speed), 2 = running (ignition on at or above the tow speed; fuelled unless in fuel cut-off), 3 = stopping \
              (ignition off, still turning)",
         )
-        .range(0.0, 3.0);
+        .range(0.0, 3.0) => o.ice_phase as i32;
         // --- calculated parameters -----------------------------------------------------------
         BAT_ENERGY_NOMINAL = real(
             "bat_energy_nominal",
@@ -102,4 +103,6 @@ fmi_shell::variable_table! {
         )
         .unit("J");
     ];
+    inputs pub(crate) fn read_inputs(io) -> PlantInputs;
+    outputs pub(crate) fn write_plant_outputs(io, o: &PlantOutputs);
 }

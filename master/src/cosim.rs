@@ -316,11 +316,11 @@ impl OutputSet {
     }
 
     /// Appends the values read last to `row`, in the order of [`OutputSet::names`].
-    fn push_values(&self, row: &mut Vec<observe::Value>) {
+    fn push_values(&self, row: &mut Vec<observe::RowValue>) {
         row.extend(self.order.iter().map(|&(ty, i)| match ty {
-            VarType::Real => observe::Value::Real(self.real[i]),
-            VarType::Integer => observe::Value::Integer(self.int[i]),
-            _ => observe::Value::Boolean(self.boolean[i]),
+            VarType::Real => observe::RowValue::Real(self.real[i]),
+            VarType::Integer => observe::RowValue::Integer(self.int[i]),
+            _ => observe::RowValue::Boolean(self.boolean[i]),
         }));
     }
 }
@@ -375,7 +375,7 @@ pub struct CoSimulation {
     probes: ProbeReferences,
     config: Config,
     /// The values of the last results row (reused).
-    row: Vec<observe::Value>,
+    row: Vec<observe::RowValue>,
     // Unpacked folders live as long as the instances.
     _plant_dir: UnpackedFmu,
     _hcu_dir: UnpackedFmu,
@@ -648,8 +648,8 @@ impl CoSimulation {
         self.row.clear();
         self.plant_out.push_values(&mut self.row);
         self.hcu_out.push_values(&mut self.row);
-        self.row.push(observe::Value::Real(drive.v_cycle.max(0.0)));
-        self.row.push(observe::Value::Real(drive.v_limit.max(0.0)));
+        self.row.push(observe::RowValue::Real(drive.v_cycle.max(0.0)));
+        self.row.push(observe::RowValue::Real(drive.v_limit.max(0.0)));
         Ok(())
     }
 

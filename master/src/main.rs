@@ -664,7 +664,9 @@ fn main() -> ExitCode {
         Some(Command::Sweep(args)) => sweep(&args),
         Some(Command::Merge(args)) => merge(&args),
         Some(Command::Params(args)) => params(&args),
-        Some(Command::Comfort { args }) => hev_comfort::cli(&args).map(|json| println!("{json}")),
+        Some(Command::Comfort { args }) => {
+            hev_comfort::cli(&args).map(|json| println!("{json}")).map_err(|e| e.to_string())
+        }
         None => match Cli::try_parse_from(["hevsim", "run"]) {
             Ok(Cli { command: Some(Command::Run(args)) }) => run(&args, false),
             _ => Err("internal: default arguments".to_owned()),

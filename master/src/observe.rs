@@ -18,19 +18,19 @@ use crate::cosim::{speed_tolerance, PlanDeviation, Totals, SEAT_X_WEIGHTING, SEA
 
 /// One value of a results row, in its FMI type.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Value {
+pub enum RowValue {
     Real(f64),
     Integer(i32),
     /// An FMI Boolean as C int (1 / 0).
     Boolean(i32),
 }
 
-impl Value {
+impl RowValue {
     /// The value as a number (a Boolean as 1 / 0).
     pub fn as_f64(self) -> f64 {
         match self {
-            Value::Real(x) => x,
-            Value::Integer(i) | Value::Boolean(i) => f64::from(i),
+            RowValue::Real(x) => x,
+            RowValue::Integer(i) | RowValue::Boolean(i) => f64::from(i),
         }
     }
 }
@@ -40,7 +40,7 @@ impl Value {
 #[derive(Clone, Copy, Debug)]
 pub struct Row<'a> {
     pub time: f64,
-    pub values: &'a [Value],
+    pub values: &'a [RowValue],
 }
 
 /// The signals the master probes every step (named, read in the batched exchange).
@@ -183,8 +183,8 @@ impl<W: Write> Observer for CsvRecorder<W> {
         write!(self.out, "{:?}", row.time).map_err(io)?;
         for v in row.values {
             match v {
-                Value::Real(x) => write!(self.out, ",{x:?}"),
-                Value::Integer(i) | Value::Boolean(i) => write!(self.out, ",{i}"),
+                RowValue::Real(x) => write!(self.out, ",{x:?}"),
+                RowValue::Integer(i) | RowValue::Boolean(i) => write!(self.out, ",{i}"),
             }
             .map_err(io)?;
         }

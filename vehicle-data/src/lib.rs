@@ -36,7 +36,7 @@ pub use driver::Driver;
 pub use engine::{Engine, Fuel};
 pub use machine::ElectricMachine;
 pub use pcs::Pcs;
-pub use strategy::Strategy;
+pub use strategy::StrategyParameters;
 pub use tyre::Tyre;
 pub use vehicle::Vehicle;
 
@@ -94,7 +94,7 @@ pub struct VehicleData {
     pub chassis: Chassis,
     pub driver: Driver,
     /// The controller's rule-based operating strategy (thesis §3.2).
-    pub strategy: Strategy,
+    pub strategy: StrategyParameters,
     /// The predictive charging strategy (thesis §3.4).
     pub pcs: Pcs,
     /// The driveability controller (thesis §3.3).

@@ -20,7 +20,7 @@ use crate::{DataError, Quantity};
 /// Parameters of the operating strategy.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Strategy {
+pub struct StrategyParameters {
     /// Below this speed (and with the accelerator released) the vehicle is at a standstill [m/s].
     pub standstill_speed: Quantity,
     /// Pedal changes smaller than this do not count as a pedal movement (rate sign) [1].
@@ -149,7 +149,7 @@ fn default_charge_depleting() -> Quantity {
     Quantity { value: 0.0, unit: "1".into(), source: "default: the mode map at every SOC (no charge depleting)".into() }
 }
 
-impl Strategy {
+impl StrategyParameters {
     /// Checks units, plausible ranges, sources and the relations between entries; `section`
     /// is the TOML table name.
     pub fn check(&self, section: &str) -> Result<(), DataError> {

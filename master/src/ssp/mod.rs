@@ -88,31 +88,31 @@ pub const LAYOUTS: &[Layout] = &[
 
 /// A typed parameter value (SSV 1.0 `ssv:Real` … `ssv:String`).
 #[derive(Clone, Debug, PartialEq)]
-pub enum Value {
+pub enum SsvValue {
     Real(f64),
     Integer(i32),
     Boolean(bool),
     String(String),
 }
 
-impl Value {
+impl SsvValue {
     /// The SSV element name of the type.
     pub fn type_name(&self) -> &'static str {
         match self {
-            Value::Real(_) => "Real",
-            Value::Integer(_) => "Integer",
-            Value::Boolean(_) => "Boolean",
-            Value::String(_) => "String",
+            SsvValue::Real(_) => "Real",
+            SsvValue::Integer(_) => "Integer",
+            SsvValue::Boolean(_) => "Boolean",
+            SsvValue::String(_) => "String",
         }
     }
 
     /// The value as the `value` attribute writes it (reals round-trip exactly).
     pub fn text(&self) -> String {
         match self {
-            Value::Real(x) => format!("{x:?}"),
-            Value::Integer(i) => i.to_string(),
-            Value::Boolean(b) => b.to_string(),
-            Value::String(s) => s.clone(),
+            SsvValue::Real(x) => format!("{x:?}"),
+            SsvValue::Integer(i) => i.to_string(),
+            SsvValue::Boolean(b) => b.to_string(),
+            SsvValue::String(s) => s.clone(),
         }
     }
 }
@@ -121,7 +121,7 @@ impl Value {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParameterSet {
     pub name: String,
-    pub parameters: Vec<(String, Value, Option<String>)>,
+    pub parameters: Vec<(String, SsvValue, Option<String>)>,
 }
 
 impl Layout {
@@ -129,12 +129,12 @@ impl Layout {
     /// (relative to the package root; `hevsim run --ssp` makes it absolute).
     pub fn parameter_set(&self) -> ParameterSet {
         let mut p = vec![
-            ("hcu.strategy".to_owned(), Value::Integer(self.strategy), None),
-            ("hcu.style_mode".to_owned(), Value::Integer(i32::from(self.style.is_some())), None),
-            ("hcu.style_fixed".to_owned(), Value::Real(self.style.unwrap_or(0.5)), Some("1".to_owned())),
+            ("hcu.strategy".to_owned(), SsvValue::Integer(self.strategy), None),
+            ("hcu.style_mode".to_owned(), SsvValue::Integer(i32::from(self.style.is_some())), None),
+            ("hcu.style_fixed".to_owned(), SsvValue::Real(self.style.unwrap_or(0.5)), Some("1".to_owned())),
         ];
         if self.strategy == 2 {
-            p.push(("hcu.pcs_cycle_file".to_owned(), Value::String(PCS_CYCLE.to_owned()), None));
+            p.push(("hcu.pcs_cycle_file".to_owned(), SsvValue::String(PCS_CYCLE.to_owned()), None));
         }
         ParameterSet { name: self.name.to_owned(), parameters: p }
     }

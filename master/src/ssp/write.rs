@@ -11,7 +11,7 @@ use quick_xml::Writer;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipWriter};
 
-use super::{ParameterSet, Value, LAYOUTS, NS_OSP, NS_SSC, NS_SSD, NS_SSV, SSD_FILE, SYSTEM_INPUTS, SYSTEM_NAME};
+use super::{ParameterSet, SsvValue, LAYOUTS, NS_OSP, NS_SSC, NS_SSD, NS_SSV, SSD_FILE, SYSTEM_INPUTS, SYSTEM_NAME};
 use super::{PCS_CYCLE, SYSTEM_OUTPUTS, VEHICLE_SET};
 use crate::connections::{self, Connection, Side};
 use crate::model_description::{ModelDescription, VarType};
@@ -73,11 +73,11 @@ fn vehicle_set(plant: &ModelDescription, data_file: &Path) -> Result<ParameterSe
     for name in ["soc_init", "v_init", "temp_ambient"] {
         let v = plant.variable(name).ok_or_else(|| format!("hev_vehicle has no parameter '{name}'"))?;
         let start = v.start.as_deref().and_then(|s| s.parse().ok()).ok_or_else(|| format!("{name}: no start value"))?;
-        parameters.push((format!("plant.{name}"), Value::Real(start), v.unit.clone()));
+        parameters.push((format!("plant.{name}"), SsvValue::Real(start), v.unit.clone()));
     }
     for (name, value) in from_data {
         let v = plant.variable(name).ok_or_else(|| format!("hev_vehicle has no parameter '{name}'"))?;
-        parameters.push((format!("plant.{name}"), Value::Real(value), v.unit.clone()));
+        parameters.push((format!("plant.{name}"), SsvValue::Real(value), v.unit.clone()));
     }
     Ok(ParameterSet { name: VEHICLE_SET.to_owned(), parameters })
 }
@@ -104,7 +104,7 @@ pub fn ssv_xml(set: &ParameterSet, description: &str) -> Result<String, String> 
                                 let mut e = w
                                     .create_element(format!("ssv:{}", value.type_name()))
                                     .with_attribute(("value", text.as_str()));
-                                if let (Some(u), Value::Real(_)) = (unit, value) {
+                                if let (Some(u), SsvValue::Real(_)) = (unit, value) {
                                     e = e.with_attribute(("unit", u.as_str()));
                                 }
                                 e.write_empty()?;
