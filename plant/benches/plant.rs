@@ -2,7 +2,8 @@
 //! internal and communication step of 1 ms, driven open loop through a repeating pattern
 //! of EM launch, series operation with the ICE, recuperation and braking.
 //!
-//! `cargo bench -p hev_plant --bench plant`
+//! `cargo bench -p hev_plant --bench plant`; `PLANT_BENCH_STEPS=N` runs N steps instead
+//! (for instruction counts under `valgrind --tool=callgrind`, where 1 800 000 takes long).
 
 use std::time::Instant;
 
@@ -19,9 +20,10 @@ fn main() {
     };
     let plant = Plant::from_data(&data, DriverMode::OpenLoop, 1e-3, 25.0);
     let h = 1e-3;
-    let steps = 1_800_000usize;
+    let steps = std::env::var("PLANT_BENCH_STEPS").ok().and_then(|v| v.parse().ok()).unwrap_or(1_800_000usize);
+    let repeats = if steps < 1_800_000 { 1 } else { 3 };
     let mut best = f64::INFINITY;
-    for _ in 0..3 {
+    for _ in 0..repeats {
         let mut s = plant.initial_state(0.6, 0.0, 0.0);
         let start = Instant::now();
         for k in 0..steps {
@@ -43,8 +45,9 @@ fn main() {
         let wall = start.elapsed().as_secs_f64();
         best = best.min(wall);
         println!(
-            "plant alone, 1800 s at 1 ms: {wall:.3} s wall, {:.0} x real time, {:.1} ns/step (distance {:.0} m)",
-            1800.0 / wall,
+            "plant alone, {:.0} s at 1 ms: {wall:.3} s wall, {:.0} x real time, {:.1} ns/step (distance {:.0} m)",
+            steps as f64 * h,
+            steps as f64 * h / wall,
             wall / steps as f64 * 1e9,
             s.distance
         );

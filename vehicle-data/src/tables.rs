@@ -82,8 +82,11 @@ fn locate(axis: &[f64], v: f64) -> (usize, f64) {
     if v >= axis[n - 1] {
         return (n - 2, 1.0);
     }
-    // Axes are short (tens of points): a binary search over the breakpoints.
-    let i = axis.partition_point(|&a| a <= v).saturating_sub(1).min(n - 2);
+    // axis[0] < v < axis[n − 1]: the lower index is the number of inner breakpoints at or
+    // below v. Axes are short (tens of points), so counting all of them (a loop without
+    // branches that vectorises) is faster than a binary search's unpredictable branches,
+    // and gives the same index on a non-decreasing axis.
+    let i = axis[1..n - 1].iter().map(|&a| usize::from(a <= v)).sum::<usize>();
     (i, (v - axis[i]) / (axis[i + 1] - axis[i]))
 }
 
@@ -225,6 +228,48 @@ mod tests {
         let c = curve();
         assert_eq!(c.check("k", "rpm", "N.m", 0.0, 100.0).unwrap_err().0, "k: x_unit 'rad/s' given, 'rpm' expected");
         assert!(c.check("k", "rad/s", "N.m", 0.0, 15.0).unwrap_err().0.contains("y[1] = 20"));
+    }
+
+    /// The search of `locate` before it counted breakpoints: a binary search.
+    fn locate_by_bisection(axis: &[f64], v: f64) -> (usize, f64) {
+        let n = axis.len();
+        if n < 2 || v <= axis[0] || v.is_nan() {
+            return (0, 0.0);
+        }
+        if v >= axis[n - 1] {
+            return (n - 2, 1.0);
+        }
+        let i = axis.partition_point(|&a| a <= v).saturating_sub(1).min(n - 2);
+        (i, (v - axis[i]) / (axis[i + 1] - axis[i]))
+    }
+
+    #[test]
+    fn counting_search_locates_as_the_bisection_did() {
+        let data = crate::VehicleData::default_data().unwrap();
+        let axes = [
+            data.battery.ocv.x.clone(),
+            data.battery.ocv.y.clone(),
+            data.traction_machine.efficiency.x.clone(),
+            data.engine.bsfc.x.clone(),
+            data.engine.bsfc.y.clone(),
+            data.engine.full_load.x.clone(),
+            data.engine.drag.x.clone(),
+            vec![0.0, 1.0, 1.0, 2.0],
+            vec![5.0],
+            vec![],
+        ];
+        for axis in &axes {
+            let (lo, hi) = (axis.first().copied().unwrap_or(0.0), axis.last().copied().unwrap_or(1.0));
+            let mut probes: Vec<f64> = axis.iter().flat_map(|&a| [a, a.next_down(), a.next_up()]).collect();
+            probes.extend((0..=1000).map(|k| lo - 1.0 + (hi - lo + 2.0) * f64::from(k) / 1000.0));
+            probes.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0]);
+            for v in probes {
+                let (i, f) = locate(axis, v);
+                let (i_ref, f_ref) = locate_by_bisection(axis, v);
+                assert_eq!((i, f.to_bits()), (i_ref, f_ref.to_bits()), "{axis:?} at {v}");
+            }
+        }
+        assert_eq!(locate(&[0.0, 1.0, 1.0, 2.0], 1.0), (2, 0.0), "a plateau: its last point");
     }
 
     #[test]
