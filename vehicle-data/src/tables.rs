@@ -188,6 +188,130 @@ impl Map2 {
     }
 }
 
+/// Buckets per axis interval of an [`Axis`]'s index table.
+const BUCKETS_PER_INTERVAL: usize = 4;
+
+/// An axis prepared for look-ups in a time step: the breakpoints and a table that gives,
+/// for each of `BUCKETS_PER_INTERVAL`·(n − 1) equal buckets over the axis, an interval
+/// index near the right one, so that [`Axis::locate`] is one multiply and a step or two
+/// instead of a search. It gives the index and fraction of the free function `locate` bit for
+/// bit (on a non-decreasing axis, which every checked axis is).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    points: Vec<f64>,
+    /// Buckets per unit of the axis (0 when the axis has fewer than 2 points or is not finite).
+    scale: f64,
+    /// The interval of each bucket's lower edge, approximately.
+    guess: Vec<u32>,
+}
+
+impl Axis {
+    /// Prepares `points` (any length; fewer than 2 points locate everything at index 0).
+    pub fn new(points: &[f64]) -> Self {
+        let n = points.len();
+        let mut axis = Axis { points: points.to_vec(), scale: 0.0, guess: vec![0] };
+        if n < 2 {
+            return axis;
+        }
+        let span = points[n - 1] - points[0];
+        let buckets = BUCKETS_PER_INTERVAL * (n - 1);
+        if !(span.is_finite() && span > 0.0) {
+            return axis;
+        }
+        axis.scale = buckets as f64 / span;
+        axis.guess = (0..buckets)
+            .map(|b| {
+                let edge = points[0] + b as f64 / axis.scale;
+                u32::try_from(locate(points, edge).0).unwrap_or(0)
+            })
+            .collect();
+        axis
+    }
+
+    /// The breakpoints.
+    pub fn points(&self) -> &[f64] {
+        &self.points
+    }
+
+    /// Position of `v`: the lower index and the fraction towards the next point, clamped to
+    /// the axis ends — `locate(points, v)` bit for bit.
+    #[inline]
+    pub fn locate(&self, v: f64) -> (usize, f64) {
+        let axis = &self.points[..];
+        let n = axis.len();
+        if n < 2 || v <= axis[0] || v.is_nan() {
+            return (0, 0.0);
+        }
+        if v >= axis[n - 1] {
+            return (n - 2, 1.0);
+        }
+        // axis[0] < v < axis[n − 1]. The guess is at most one interval off either way (the
+        // bucket of v by rounded arithmetic); the steps below make it the largest index
+        // with axis[i] ≤ v, the index of the search.
+        let bucket = ((v - axis[0]) * self.scale) as usize;
+        let mut i = self.guess.get(bucket).or(self.guess.last()).map_or(0, |&g| g as usize).min(n - 2);
+        while i < n - 2 && axis[i + 1] <= v {
+            i += 1;
+        }
+        while i > 0 && axis[i] > v {
+            i -= 1;
+        }
+        (i, (v - axis[i]) / (axis[i + 1] - axis[i]))
+    }
+}
+
+/// A [`Map2`] prepared for look-ups in a time step: its axes as [`Axis`] and its values in
+/// one block, row by row. [`Grid2::eval`] is [`Map2::eval`] bit for bit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grid2 {
+    x: Axis,
+    y: Axis,
+    /// z[i][j] at `i·ny + j`; 0 where the map has no value (as [`Map2::eval_at`] reads it).
+    z: Vec<f64>,
+}
+
+impl Grid2 {
+    /// The prepared form of `map`.
+    pub fn new(map: &Map2) -> Self {
+        let (nx, ny) = (map.x.len(), map.y.len());
+        let z = (0..nx)
+            .flat_map(|i| (0..ny).map(move |j| map.z.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0)))
+            .collect();
+        Grid2 { x: Axis::new(&map.x), y: Axis::new(&map.y), z }
+    }
+
+    /// The cell of (`x`, `y`) and the fractions within it ([`Map2::locate`]).
+    #[inline]
+    pub fn locate(&self, x: f64, y: f64) -> MapPoint {
+        let (i, fx) = self.x.locate(x);
+        let (j, fy) = self.y.locate(y);
+        MapPoint { i, fx, j, fy }
+    }
+
+    /// Whether `other` has exactly this grid's axes (so a [`MapPoint`] of one is the other's).
+    pub fn same_axes(&self, other: &Grid2) -> bool {
+        self.x.points == other.x.points && self.y.points == other.y.points
+    }
+
+    /// z at (`x`, `y`), bilinear, held at the edges: [`Map2::eval`] bit for bit.
+    #[inline]
+    pub fn eval(&self, x: f64, y: f64) -> f64 {
+        self.eval_at(self.locate(x, y))
+    }
+
+    /// z at a located point ([`Map2::eval_at`] bit for bit).
+    #[inline]
+    pub fn eval_at(&self, p: MapPoint) -> f64 {
+        let MapPoint { i, fx, j, fy } = p;
+        let (nx, ny) = (self.x.points.len(), self.y.points.len());
+        let (i1, j1) = ((i + 1).min(nx.saturating_sub(1)), (j + 1).min(ny.saturating_sub(1)));
+        let z = |i: usize, j: usize| self.z.get(i * ny + j).copied().unwrap_or(0.0);
+        let low = z(i, j) + fy * (z(i, j1) - z(i, j));
+        let high = z(i1, j) + fy * (z(i1, j1) - z(i1, j));
+        low + fx * (high - low)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -270,6 +394,67 @@ mod tests {
             }
         }
         assert_eq!(locate(&[0.0, 1.0, 1.0, 2.0], 1.0), (2, 0.0), "a plateau: its last point");
+    }
+
+    /// Every probe of `counting_search_locates_as_the_bisection_did` on a prepared axis.
+    #[test]
+    fn prepared_axis_locates_as_the_search() {
+        let data = crate::VehicleData::default_data().unwrap();
+        let mut axes = vec![
+            data.battery.ocv.x.clone(),
+            data.battery.ocv.y.clone(),
+            data.traction_machine.efficiency.x.clone(),
+            data.traction_machine.efficiency.y.clone(),
+            data.generator_machine.efficiency.x.clone(),
+            data.engine.bsfc.x.clone(),
+            data.engine.bsfc.y.clone(),
+            data.engine.full_load.x.clone(),
+            data.engine.drag.x.clone(),
+            vec![0.0, 1.0, 1.0, 2.0],
+            vec![0.0, 1e-9, 1.0, 1e6],
+            vec![5.0],
+            vec![],
+        ];
+        // An axis whose points fall on bucket edges of rounded arithmetic.
+        axes.push((0..40).map(|k| 0.1 * f64::from(k)).collect());
+        for points in &axes {
+            let axis = Axis::new(points);
+            let (lo, hi) = (points.first().copied().unwrap_or(0.0), points.last().copied().unwrap_or(1.0));
+            let mut probes: Vec<f64> = points.iter().flat_map(|&a| [a, a.next_down(), a.next_up()]).collect();
+            probes.extend((0..=5000).map(|k| lo - 1.0 + (hi - lo + 2.0) * f64::from(k) / 5000.0));
+            probes.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0]);
+            for v in probes {
+                let (i, f) = axis.locate(v);
+                let (i_ref, f_ref) = locate(points, v);
+                assert_eq!((i, f.to_bits()), (i_ref, f_ref.to_bits()), "{points:?} at {v}");
+            }
+        }
+    }
+
+    #[test]
+    fn grid_evaluates_as_the_map() {
+        let data = crate::VehicleData::default_data().unwrap();
+        let mut short = data.engine.bsfc.clone();
+        short.z[3].truncate(5);
+        short.z.pop();
+        for map in [&data.traction_machine.efficiency, &data.engine.bsfc, &data.battery.r_diffusion, &short] {
+            let grid = Grid2::new(map);
+            let (x0, x1) = (map.x[0], map.x[map.x.len() - 1]);
+            let (y0, y1) = (map.y[0], map.y[map.y.len() - 1]);
+            for a in 0..=120 {
+                for b in 0..=120 {
+                    let x = x0 - 0.1 * (x1 - x0) + 1.2 * (x1 - x0) * f64::from(a) / 120.0;
+                    let y = y0 - 0.1 * (y1 - y0) + 1.2 * (y1 - y0) * f64::from(b) / 120.0;
+                    assert_eq!(grid.eval(x, y).to_bits(), map.eval(x, y).to_bits(), "({x}, {y})");
+                }
+            }
+            for (&x, &y) in map.x.iter().zip(&map.y) {
+                assert_eq!(grid.eval(x, y).to_bits(), map.eval(x, y).to_bits(), "breakpoint ({x}, {y})");
+            }
+            assert_eq!(grid.eval(f64::NAN, f64::INFINITY).to_bits(), map.eval(f64::NAN, f64::INFINITY).to_bits());
+        }
+        assert!(Grid2::new(&data.battery.ocv).same_axes(&Grid2::new(&data.battery.r_ohmic)));
+        assert!(!Grid2::new(&data.battery.ocv).same_axes(&Grid2::new(&data.engine.bsfc)));
     }
 
     #[test]

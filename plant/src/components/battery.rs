@@ -43,7 +43,7 @@
 //! ambient temperature as "no heat exchange", a non-finite or non-positive step as no step.
 //! Maps are held at their edges outside their axes.
 
-use hev_data::tables::Map2;
+use hev_data::tables::Grid2;
 
 use crate::lag::Decay;
 use serde::{Deserialize, Serialize};
@@ -138,10 +138,10 @@ pub struct Battery {
     capacitance: f64,
     heat_capacity: f64,
     thermal_resistance: f64,
-    ocv: Map2,
-    r_ohmic: Map2,
-    r_charge_transfer: Map2,
-    r_diffusion: Map2,
+    ocv: Grid2,
+    r_ohmic: Grid2,
+    r_charge_transfer: Grid2,
+    r_diffusion: Grid2,
     /// The four circuit maps share their axes (one search per operating point).
     shared_axes: bool,
     /// e^(−h/τ_th) of the thermal model for the internal step.
@@ -193,10 +193,10 @@ impl Battery {
             capacitance: d.capacitance.value / cells,
             heat_capacity: d.heat_capacity.value,
             thermal_resistance: d.thermal_resistance.value,
-            ocv: d.ocv.clone(),
-            r_ohmic: d.r_ohmic.clone(),
-            r_charge_transfer: d.r_charge_transfer.clone(),
-            r_diffusion: d.r_diffusion.clone(),
+            ocv: Grid2::new(&d.ocv),
+            r_ohmic: Grid2::new(&d.r_ohmic),
+            r_charge_transfer: Grid2::new(&d.r_charge_transfer),
+            r_diffusion: Grid2::new(&d.r_diffusion),
             shared_axes: d.ocv.same_axes(&d.r_ohmic)
                 && d.ocv.same_axes(&d.r_charge_transfer)
                 && d.ocv.same_axes(&d.r_diffusion),

@@ -21,7 +21,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use hev_data::tables::Map2;
+use hev_data::tables::Grid2;
 
 use crate::lag::Decay;
 
@@ -45,7 +45,8 @@ pub struct Emg {
     speed_max: f64,
     inertia: f64,
     time_constant: f64,
-    efficiency: Map2,
+    /// η(|ω|, |T|), prepared for look-ups.
+    efficiency: Grid2,
     /// e^(−h/τ) of the torque lag for the internal step.
     decay: Decay,
 }
@@ -67,7 +68,7 @@ impl Emg {
             speed_max: d.speed_max.value,
             inertia: d.rotor_inertia.value,
             time_constant: d.torque_time_constant.value,
-            efficiency: d.efficiency.clone(),
+            efficiency: Grid2::new(&d.efficiency),
             decay: Decay::new(d.torque_time_constant.value, f64::NAN),
         }
     }

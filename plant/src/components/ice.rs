@@ -35,7 +35,7 @@
 //! round(T_d/h) samples) and returns the torque for the step (the lag's state at the end of
 //! the step, with the drag at the given ω); the integrator advances the
 //! shaft speed with (3.10) Θ ω̇ = T_ICE − T_out. The torque depends on ω instantly only through
-//! the drag; [`IceOutput::dtorque_domega`] gives that slope for a linearly-implicit step
+//! the drag; [`Ice::drag_slope`] gives that slope for a linearly-implicit step
 //! (|∂T/∂ω| ≤ T_drag(0)/ω_reg = 5.5 N.m·s/rad near standstill, 0.05 elsewhere: with
 //! Θ = 0.12 kg.m² explicit treatment is stable for h < 2Θ/5.5 = 44 ms).
 
@@ -97,8 +97,6 @@ pub struct IceOutput {
     pub combustion_torque: f64,
     /// Drag torque T_drag(ω) (regularised at standstill) [N.m], ≤ 0 for ω ≥ 0.
     pub drag_torque: f64,
-    /// ∂T_ICE/∂ω at constant states (the drag's slope) [N.m·s/rad].
-    pub dtorque_domega: f64,
     /// Fuel mass flow ṁ_f [kg/s].
     pub fuel_rate: f64,
     /// Fuel power ṁ_f · H_u [W].
@@ -276,9 +274,12 @@ impl Ice {
         }
         let fuelled = running && !s.fuel_cut;
 
-        let drag = self.drag_torque(omega);
+        // The data's drag curve at |ω|, looked up once: the regularised drag
+        // (`Self::drag_torque`, ω is finite here) and the combustion span both use it.
+        let drag_curve = e.drag_torque(omega.abs());
+        let drag = drag_curve * (omega / DRAG_SPEED_REGULARISATION).clamp(-1.0, 1.0);
         let combustion = if fuelled {
-            let span = (e.full_load_torque(omega) - e.drag_torque(omega.abs())).max(0.0);
+            let span = (e.full_load_torque(omega) - drag_curve).max(0.0);
             let demand = pedal_effective * span;
             if h > 0.0 {
                 let delayed = self.dead_time_push(s, demand);
@@ -304,7 +305,6 @@ impl Ice {
             torque,
             combustion_torque: combustion,
             drag_torque: drag,
-            dtorque_domega: self.drag_slope(omega),
             fuel_rate,
             fuel_power: fuel_rate * self.lower_heating_value,
             friction_power: -drag * omega,
@@ -622,7 +622,7 @@ mod tests {
             (true, 0.5, 300.0, 1e9),
         ] {
             let out = ice.step(&mut s, on, p, w, h);
-            for v in [out.torque, out.fuel_rate, out.fuel_power, out.friction_power, out.dtorque_domega] {
+            for v in [out.torque, out.fuel_rate, out.fuel_power, out.friction_power, ice.drag_slope(w)] {
                 assert!(v.is_finite(), "{on} {p} {w} {h}: {out:?}");
             }
             assert!(s.torque_lag.is_finite() && s.pid_integral.is_finite());
