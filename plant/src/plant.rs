@@ -296,7 +296,9 @@ impl Plant {
             axle: AxleLoad::from_data(&data.chassis, &data.vehicle),
             chassis: Chassis::from_data(&data.chassis, &data.vehicle),
             clutch: Clutch::from_data(d).with_step(h_internal),
-            driver: Driver::from_data(&data.driver),
+            // Its filter decay for a communication step equal to the internal step (the
+            // default); any other communication step computes it afresh, to the same bits.
+            driver: Driver::from_data(&data.driver).with_step(h_internal),
             battery: Battery::from_data(&data.battery).with_step(h_internal),
             road,
             gear,

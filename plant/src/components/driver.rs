@@ -11,6 +11,7 @@ use hev_data::Driver as DriverData;
 use serde::{Deserialize, Serialize};
 
 use super::road_load::RoadLoad;
+use crate::lag::Decay;
 
 /// Driver parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -23,6 +24,9 @@ pub struct Driver {
     pub brake_torque_at_full_pedal: f64,
     pub standstill_brake_pedal: f64,
     pub preview_time_constant: f64,
+    /// e^(−h/τ) of the cycle-acceleration filter for the communication step it was
+    /// prepared for ([`Driver::with_step`]).
+    pub preview_decay: Decay,
 }
 
 /// What the driver remembers.
@@ -79,7 +83,15 @@ impl Driver {
             brake_torque_at_full_pedal: d.brake_torque_at_full_pedal.value,
             standstill_brake_pedal: d.standstill_brake_pedal.value,
             preview_time_constant: d.preview_time_constant.value,
+            preview_decay: Decay::new(d.preview_time_constant.value, f64::NAN),
         }
+    }
+
+    /// The same driver with the filter decay of [`Self::observe_cycle`] precomputed for the
+    /// communication step `h`.
+    pub fn with_step(mut self, h: f64) -> Self {
+        self.preview_decay = Decay::new(self.preview_time_constant, h);
+        self
     }
 
     /// The state at the start: at rest on the brake, or cruising at `v`.
@@ -98,7 +110,11 @@ impl Driver {
     pub fn observe_cycle(&self, state: &mut DriverState, v_cycle: f64, h: f64) {
         if h > 0.0 {
             let raw = (v_cycle - state.v_cycle_previous) / h;
-            let k = if self.preview_time_constant > 0.0 { 1.0 - (-h / self.preview_time_constant).exp() } else { 1.0 };
+            let k = if self.preview_time_constant > 0.0 {
+                1.0 - self.preview_decay.over(self.preview_time_constant, h)
+            } else {
+                1.0
+            };
             state.a_cycle += k * (raw - state.a_cycle);
         }
         state.v_cycle_previous = v_cycle;
