@@ -188,6 +188,24 @@ impl Map2 {
     }
 }
 
+/// Linear interpolation of `ys` over the increasing `xs` at `x`, held at the ends: exactly
+/// the first value below the first point (and for NaN), exactly the last value at and beyond
+/// the last point; NaN without values. The study resamples traces with it. Between the
+/// points it is [`Curve::eval`] bit for bit; at and beyond the last point `Curve::eval`
+/// gives y[n−2] + 1·(y[n−1] − y[n−2]), which may differ from y[n−1] in the last bit, so the
+/// two stay apart (the plant and the controller keep `Curve::eval`'s bits).
+pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    let i = xs.partition_point(|&t| t <= x);
+    if i == 0 {
+        return ys.first().copied().unwrap_or(f64::NAN);
+    }
+    if i >= xs.len() {
+        return ys.last().copied().unwrap_or(f64::NAN);
+    }
+    let (a, b) = (xs[i - 1], xs[i]);
+    ys[i - 1] + (x - a) / (b - a) * (ys[i] - ys[i - 1])
+}
+
 /// Buckets per axis interval of an [`Axis`]'s index table.
 const BUCKETS_PER_INTERVAL: usize = 4;
 
@@ -286,6 +304,11 @@ impl Grid2 {
         let (i, fx) = self.x.locate(x);
         let (j, fy) = self.y.locate(y);
         MapPoint { i, fx, j, fy }
+    }
+
+    /// The values, row by row (z[i][j] at `i·ny + j`, 0 where the map had none).
+    pub fn values(&self) -> &[f64] {
+        &self.z
     }
 
     /// Whether `other` has exactly this grid's axes (so a [`MapPoint`] of one is the other's).
@@ -429,6 +452,25 @@ mod tests {
                 assert_eq!((i, f.to_bits()), (i_ref, f_ref.to_bits()), "{points:?} at {v}");
             }
         }
+    }
+
+    #[test]
+    fn interp_is_the_curve_between_the_points_and_exact_at_the_ends() {
+        let c = Curve { y: vec![0.3, 0.7, 0.1], ..curve() };
+        for k in 1..300 {
+            let x = 3.0 * f64::from(k) / 300.0;
+            assert_eq!(interp(&c.x, &c.y, x).to_bits(), c.eval(x).to_bits(), "{x}");
+        }
+        assert_eq!(interp(&c.x, &c.y, 1.0), 0.7);
+        assert_eq!(interp(&c.x, &c.y, -1.0), 0.3);
+        assert_eq!(interp(&c.x, &c.y, f64::NAN), 0.3);
+        assert_eq!(interp(&c.x, &c.y, 3.0), 0.1);
+        assert_eq!(interp(&c.x, &c.y, 7.0), 0.1);
+        // Curve::eval holds the end as 0.7 + (0.1 - 0.7), one bit off 0.1.
+        assert_ne!(c.eval(7.0).to_bits(), 0.1f64.to_bits());
+        assert!(interp(&[], &[], 1.0).is_nan());
+        assert_eq!(interp(&[2.0], &[5.0], 1.0), 5.0);
+        assert_eq!(interp(&[2.0], &[5.0], 3.0), 5.0);
     }
 
     #[test]

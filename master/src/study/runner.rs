@@ -119,19 +119,6 @@ pub(super) fn max_of(xs: &[f64]) -> f64 {
     xs.iter().copied().fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// Linear interpolation of `ys` over increasing `xs` at `x`, held at the ends.
-pub(super) fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    let i = xs.partition_point(|&t| t <= x);
-    if i == 0 {
-        return ys.first().copied().unwrap_or(f64::NAN);
-    }
-    if i >= xs.len() {
-        return ys.last().copied().unwrap_or(f64::NAN);
-    }
-    let (a, b) = (xs[i - 1], xs[i]);
-    ys[i - 1] + (x - a) / (b - a) * (ys[i] - ys[i - 1])
-}
-
 /// The first time `ys` reaches `level` (interpolated), if it does.
 pub(super) fn first_reach(xs: &[f64], ys: &[f64], level: f64) -> Option<f64> {
     let i = ys.iter().position(|&y| y >= level)?;
@@ -144,7 +131,7 @@ pub(super) fn first_reach(xs: &[f64], ys: &[f64], level: f64) -> Option<f64> {
 
 impl Trace {
     pub(super) fn value_at(&self, ys: &[f64], t: f64) -> f64 {
-        interp(&self.time, ys, t)
+        hev_data::tables::interp(&self.time, ys, t)
     }
 
     /// Vehicle speed when the ICE first runs.

@@ -58,7 +58,14 @@ impl Clutch {
 
     /// μ(Δω): μ₀ without slip, falling exponentially to μ_sl with the slip speed (Fig. 3.10b).
     pub fn friction_coefficient(&self, slip: f64) -> f64 {
-        self.mu_sliding + (self.mu_static - self.mu_sliding) * (-slip.abs() / self.slip_speed).exp()
+        // Without slip the exponent is ±0 and e^(±0) = 1 exactly (the static capacity is
+        // asked for every step): skip the exponential there, same bits.
+        let decay = if slip == 0.0 && self.slip_speed != 0.0 && !self.slip_speed.is_nan() {
+            1.0
+        } else {
+            (-slip.abs() / self.slip_speed).exp()
+        };
+        self.mu_sliding + (self.mu_static - self.mu_sliding) * decay
     }
 
     /// Transmissible torque T_CL = N·r_m·μ·F (3.27) at a slip speed.
@@ -207,6 +214,16 @@ mod tests {
 
     fn clutch() -> Clutch {
         Clutch::from_data(&hev_data::VehicleData::default_data().unwrap().driveline)
+    }
+
+    #[test]
+    fn friction_without_slip_is_the_exponential_formula_bit_for_bit() {
+        let c = clutch();
+        for slip in [0.0, -0.0, 1e-300, -2.5, 40.0] {
+            let formula = c.mu_sliding + (c.mu_static - c.mu_sliding) * (-f64::abs(slip) / c.slip_speed).exp();
+            assert_eq!(c.friction_coefficient(slip).to_bits(), formula.to_bits(), "{slip}");
+        }
+        assert!(c.friction_coefficient(f64::NAN).is_nan());
     }
 
     const PAIR: ClutchPair = ClutchPair { theta_in: 0.2, theta_out: 0.8 };

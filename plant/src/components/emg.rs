@@ -49,6 +49,9 @@ pub struct Emg {
     efficiency: Grid2,
     /// e^(−h/τ) of the torque lag for the internal step.
     decay: Decay,
+    /// Every value of the efficiency map is finite and positive, so that P_el is ±0 exactly
+    /// when T·ω is (±0 divided or multiplied by any η of the map).
+    efficiency_positive: bool,
 }
 
 fn finite_or_zero(x: f64) -> f64 {
@@ -70,6 +73,8 @@ impl Emg {
             time_constant: d.torque_time_constant.value,
             efficiency: Grid2::new(&d.efficiency),
             decay: Decay::new(d.torque_time_constant.value, f64::NAN),
+            // Checked on the map as `Grid2` reads it (a missing value reads 0).
+            efficiency_positive: Grid2::new(&d.efficiency).values().iter().all(|&e| e.is_finite() && e > 0.0),
         }
     }
 
@@ -137,6 +142,11 @@ impl Emg {
     pub fn electrical_power(&self, omega: f64, torque: f64) -> f64 {
         let (w, t) = (finite_or_zero(omega), finite_or_zero(torque));
         let p_mech = t * w;
+        if p_mech == 0.0 && self.efficiency_positive {
+            // At rest or without torque (the EG whenever the ICE is off): the map look-up
+            // would give ±0 as well.
+            return p_mech;
+        }
         let eta = self.efficiency(w, t);
         if p_mech >= 0.0 {
             p_mech / eta
@@ -182,6 +192,24 @@ mod tests {
 
     fn rel(a: f64, b: f64) -> f64 {
         ((a - b) / b).abs()
+    }
+
+    /// Without mechanical power the shortcut gives what dividing or multiplying by the map's
+    /// η gives, sign of zero included.
+    #[test]
+    fn zero_mechanical_power_is_the_map_formula_bit_for_bit() {
+        for m in [em(), eg()] {
+            assert!(m.efficiency_positive);
+            for (w, t) in [(0.0, 0.0), (300.0, 0.0), (300.0, -0.0), (-0.0, 150.0), (0.0, -150.0), (-500.0, 0.0)] {
+                let p_mech: f64 = t * w;
+                let eta = m.efficiency(w, t);
+                let by_map = if p_mech >= 0.0 { p_mech / eta } else { p_mech * eta };
+                assert_eq!(m.electrical_power(w, t).to_bits(), by_map.to_bits(), "({w}, {t})");
+            }
+        }
+        let mut d = data().traction_machine;
+        d.efficiency.z[0][0] = 0.0;
+        assert!(!Emg::from_data(&d).efficiency_positive, "a zero in the map: no shortcut");
     }
 
     /// (3.20) by hand at map grid points (values read from data/hev_default.toml).
