@@ -210,8 +210,8 @@ pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
 const BUCKETS_PER_INTERVAL: usize = 4;
 
 /// An axis prepared for look-ups in a time step: the breakpoints and a table that gives,
-/// for each of `BUCKETS_PER_INTERVAL`·(n − 1) equal buckets over the axis, an interval
-/// index near the right one, so that [`Axis::locate`] is one multiply and a step or two
+/// for each of `BUCKETS_PER_INTERVAL`·(n − 1) equal buckets over the axis, the interval of
+/// the bucket's lower edge, so that [`Axis::locate`] is one multiply and a step or two
 /// instead of a search. It gives the index and fraction of the free function `locate` bit for
 /// bit (on a non-decreasing axis, which every checked axis is).
 #[derive(Clone, Debug, PartialEq)]
@@ -263,9 +263,9 @@ impl Axis {
         if v >= axis[n - 1] {
             return (n - 2, 1.0);
         }
-        // axis[0] < v < axis[n − 1]. The guess is at most one interval off either way (the
-        // bucket of v by rounded arithmetic); the steps below make it the largest index
-        // with axis[i] ≤ v, the index of the search.
+        // axis[0] < v < axis[n − 1]. The guess may be off (several points in one bucket,
+        // the bucket of v by rounded arithmetic); the steps below make it the largest index
+        // with axis[i] ≤ v, the index of the search, from any start.
         let bucket = ((v - axis[0]) * self.scale) as usize;
         let mut i = self.guess.get(bucket).or(self.guess.last()).map_or(0, |&g| g as usize).min(n - 2);
         while i < n - 2 && axis[i + 1] <= v {
