@@ -172,7 +172,7 @@ def test_fmpy_twin_on_the_fmi3_pair_agrees_with_hevsim_fmi3_and_with_fmi2(tmp_pa
     assert twin.max_relative_difference(rows_r, rows_p) <= 1e-9
 
 
-# The WLTC segment of the strategy 1 and 2 comparisons (as master/tests/fmi3.rs): 120 s of
+# The WLTC segment of the strategy 1 and 2 comparisons (as hevsim/tests/fmi3.rs): 120 s of
 # the Low phase from SOC 0.35 at the default 1 ms step; strategy 1 eco starts the ICE twice,
 # the PCS planning up to SOC 0.45 runs it about a minute. Strategy 2 hands the cycle file to
 # the controller as the String parameter pcs_cycle_file (fmi3SetString).

@@ -5,7 +5,7 @@ logged message naming the FMI 3.0 function, and the instance stays usable after 
 argument error; a model failure at initialisation (parameters, data files) leaves an
 instance that refuses to step and recovers with fmi3Reset; a NULL instance handle is an
 error, never a crash. (A panic in a step, which the real models never raise, is covered
-with a panicking test model in fmi-shell/src/fmi3/tests.rs.)
+with a panicking test model in fmi_shell/src/fmi3/tests.rs.)
 
 Not applicable to 3.0 (2.0 only): fmuType, the callback struct, fmi2CancelStep,
 fmi2Get*Status, fmi2SetRealInputDerivatives.

@@ -208,7 +208,7 @@ class InvalidStateAccepted(AssertionError):
 
 def reforged(blob: bytes, old: float, new: float) -> bytes:
     """``blob`` with every f64 equal to ``old`` replaced by ``new`` and its CRC-32 recomputed
-    (layout of fmi-shell/src/state.rs: ... payload, CRC-32 of everything before it), i.e. a
+    (layout of fmi_shell/src/state.rs: ... payload, CRC-32 of everything before it), i.e. a
     blob that passes every integrity check but holds a value the FMU would never produce.
     The model may keep a copy of a value in its own state (the plant's driver remembers the
     last cycle speed), so every copy is replaced."""

@@ -9,7 +9,7 @@ These runs check the FMI plumbing and the initial values:
 The HCU runs strategy 0 (issue #5); with the input array's released pedals it stays in
 standstill / electric mode with the ICE off and every torque demand zero. The plant's physics
 are tested in ``test_plant_physics.py``; the closed loop of both is tested in Rust
-(``controller/tests/closed_loop.rs``).
+(``hev_controller/tests/closed_loop.rs``).
 """
 
 import numpy as np

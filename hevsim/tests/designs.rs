@@ -1,5 +1,5 @@
 //! The shipped study designs (`data/designs/study_*.toml`) run the same cases as `hevsim
-//! study` (master/src/study/layouts.rs): the study's layouts, cycles, manoeuvres and the
+//! study` (hevsim/src/study/layouts.rs): the study's layouts, cycles, manoeuvres and the
 //! Table 4.1 proposal are written in both places, and this test keeps them from drifting.
 //! No FMU is run: the designs are expanded and compared case by case.
 
