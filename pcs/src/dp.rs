@@ -225,13 +225,18 @@ fn positions(nodes: &Nodes, lim: &Limits, p: f64, ok: bool, hold_at_max: bool, s
 }
 
 /// J_{k+1} at a grid position (linear between nodes), or Φ + J_{k+1}(χ_i) where the
-/// position is infeasible (−1: the state stays where it was).
+/// position is infeasible (−1: the state stays where it was). Branch-free (both values are
+/// computed, one is selected), so the loops over the nodes vectorise with gathers.
 #[inline(always)]
 fn cost_at(row: &[f64], pos: f64, i: usize, phi: f64) -> f64 {
+    let last = row.len() - 2;
+    // pos < the grid size ≤ MAX_COST_TO_GO < 2^31: the i32 conversion is exact.
+    let j = ((pos.max(0.0) as i32) as usize).min(last);
+    let f = (pos - j as f64).min(1.0);
+    let (a, b) = (row[j], row[j + 1]);
+    let v = a + f * (b - a);
     if pos >= 0.0 {
-        let j = (pos as usize).min(row.len() - 2);
-        let f = (pos - j as f64).min(1.0);
-        row[j] + f * (row[j + 1] - row[j])
+        v
     } else {
         phi + row[i]
     }
@@ -242,7 +247,8 @@ fn cost_at(row: &[f64], pos: f64, i: usize, phi: f64) -> f64 {
 /// into `out1`, from J_{k+1} in `next` (layer-major, `g` nodes per layer). `scratch` holds
 /// the grid positions (at least 3 × `out0.len()`, reused across calls).
 #[allow(clippy::too_many_arguments)]
-fn recursion_chunk(
+#[inline(always)]
+fn recursion_chunk_body(
     nodes: &Nodes,
     lim: &Limits,
     s: &StepData,
@@ -260,27 +266,192 @@ fn recursion_chunk(
     let pos_start = &mut rest[..m];
     positions(nodes, lim, s.p_off, s.off_ok, true, start, pos_off);
     positions(nodes, lim, s.p_on, s.on_ok, false, start, pos_on);
+    if layers == 2 {
+        positions(nodes, lim, s.p_start, s.start_ok, false, start, pos_start);
+    }
+    let pos = Positions { off: pos_off, on: pos_on, start: pos_start };
+    costs(s, next, start, &pos, out0, out1, g, layers, 0);
+}
+
+/// The grid positions of one chunk's nodes per control.
+struct Positions<'a> {
+    off: &'a [f64],
+    on: &'a [f64],
+    start: &'a [f64],
+}
+
+/// The minimum over ζ (3.85) for the chunk's nodes `from..` (scalar): J_k of layer 0 into
+/// `out0`, of layer 1 into `out1`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn costs(
+    s: &StepData,
+    next: &[f64],
+    start: usize,
+    pos: &Positions,
+    out0: &mut [f64],
+    out1: &mut [f64],
+    g: usize,
+    layers: usize,
+    from: usize,
+) {
+    let m = out0.len();
     let next_off = &next[0..g];
     let next_on = &next[(layers - 1) * g..layers * g];
     if layers == 1 {
-        for (c, o) in out0.iter_mut().enumerate() {
+        for c in from..m {
             let i = start + c;
-            let c_off = cost_at(next_off, pos_off[c], i, s.phi);
-            let c_on = s.fuel_on + cost_at(next_on, pos_on[c], i, s.phi);
-            *o = c_off.min(c_on);
+            let c_off = cost_at(next_off, pos.off[c], i, s.phi);
+            let c_on = s.fuel_on + cost_at(next_on, pos.on[c], i, s.phi);
+            out0[c] = c_off.min(c_on);
         }
     } else {
-        positions(nodes, lim, s.p_start, s.start_ok, false, start, pos_start);
-        for c in 0..m {
+        for c in from..m {
             let i = start + c;
-            let c_off = cost_at(next_off, pos_off[c], i, s.phi);
-            let c_on = s.fuel_on + cost_at(next_on, pos_on[c], i, s.phi);
+            let c_off = cost_at(next_off, pos.off[c], i, s.phi);
+            let c_on = s.fuel_on + cost_at(next_on, pos.on[c], i, s.phi);
             // Layer 0: the ICE was off, "on" is a start; layer 1: it was running.
-            let c_start = s.fuel_start + cost_at(next_on, pos_start[c], i, s.phi);
+            let c_start = s.fuel_start + cost_at(next_on, pos.start[c], i, s.phi);
             out0[c] = c_off.min(c_start + s.pen);
             out1[c] = c_off.min(c_on);
         }
     }
+}
+
+/// [`recursion_chunk_body`] for AVX2: the grid positions by the same (auto-vectorised)
+/// loop, the interpolation of J_{k+1} and the minimum over ζ four nodes at a time with
+/// gathers ([`costs_avx2`]), the remainder by [`costs`]. No FMA: every operation rounds as
+/// in the scalar code, so the result is the same bit for bit.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn recursion_chunk_avx2(
+    nodes: &Nodes,
+    lim: &Limits,
+    s: &StepData,
+    next: &[f64],
+    start: usize,
+    out0: &mut [f64],
+    out1: &mut [f64],
+    g: usize,
+    layers: usize,
+    scratch: &mut [f64],
+) {
+    let m = out0.len();
+    let (pos_off, rest) = scratch.split_at_mut(m);
+    let (pos_on, rest) = rest.split_at_mut(m);
+    let pos_start = &mut rest[..m];
+    positions(nodes, lim, s.p_off, s.off_ok, true, start, pos_off);
+    positions(nodes, lim, s.p_on, s.on_ok, false, start, pos_on);
+    if layers == 2 {
+        positions(nodes, lim, s.p_start, s.start_ok, false, start, pos_start);
+    }
+    let pos = Positions { off: pos_off, on: pos_on, start: pos_start };
+    let done = costs_avx2(s, next, start, &pos, out0, out1, g, layers);
+    costs(s, next, start, &pos, out0, out1, g, layers, done);
+}
+
+/// [`cost_at`] for four consecutive nodes `i..i + 4` with AVX2: the same operations in the
+/// same order (truncation to i32, clamp, min, one multiply and two additions), the two
+/// neighbours of each position by gathers. The index is clamped to [0, g − 2] whatever the
+/// position, so the gathers stay inside `row`.
+///
+/// # Safety
+/// AVX2; `row.len() ≥ 2`; `i + 4 ≤ row.len()`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn cost_at_x4(
+    row: &[f64],
+    pos: std::arch::x86_64::__m256d,
+    i: usize,
+    phi: std::arch::x86_64::__m256d,
+) -> std::arch::x86_64::__m256d {
+    use std::arch::x86_64::*;
+    let zero = _mm256_setzero_pd();
+    let last = _mm_set1_epi32((row.len() - 2) as i32);
+    let j = _mm_min_epi32(_mm_max_epi32(_mm256_cvttpd_epi32(_mm256_max_pd(pos, zero)), _mm_setzero_si128()), last);
+    let f = _mm256_min_pd(_mm256_sub_pd(pos, _mm256_cvtepi32_pd(j)), _mm256_set1_pd(1.0));
+    let a = _mm256_i32gather_pd::<8>(row.as_ptr(), j);
+    let b = _mm256_i32gather_pd::<8>(row.as_ptr().add(1), j);
+    let v = _mm256_add_pd(a, _mm256_mul_pd(f, _mm256_sub_pd(b, a)));
+    let hold = _mm256_add_pd(phi, _mm256_loadu_pd(row.as_ptr().add(i)));
+    let feasible = _mm256_cmp_pd::<_CMP_GE_OQ>(pos, zero);
+    _mm256_blendv_pd(hold, v, feasible)
+}
+
+/// [`costs`] four nodes at a time with AVX2 for the chunk's first ⌊m/4⌋·4 nodes; returns
+/// how many it did.
+///
+/// # Safety
+/// AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn costs_avx2(
+    s: &StepData,
+    next: &[f64],
+    start: usize,
+    pos: &Positions,
+    out0: &mut [f64],
+    out1: &mut [f64],
+    g: usize,
+    layers: usize,
+) -> usize {
+    use std::arch::x86_64::*;
+    let m = out0.len();
+    let done = m - m % 4;
+    let next_off = &next[0..g];
+    let next_on = &next[(layers - 1) * g..layers * g];
+    let fits = |v: &[f64]| v.len() >= m;
+    if !(start + m <= g && g >= 2 && fits(pos.off) && fits(pos.on) && (layers == 1 || fits(pos.start) && fits(out1))) {
+        return 0;
+    }
+    let phi = _mm256_set1_pd(s.phi);
+    let fuel_on = _mm256_set1_pd(s.fuel_on);
+    let fuel_start = _mm256_set1_pd(s.fuel_start);
+    let pen = _mm256_set1_pd(s.pen);
+    // Rust's f64::min returns the other operand only for NaN, which never occurs here; for
+    // equal operands both forms give the same number.
+    for c in (0..done).step_by(4) {
+        let i = start + c;
+        let c_off = cost_at_x4(next_off, _mm256_loadu_pd(pos.off.as_ptr().add(c)), i, phi);
+        let c_on = _mm256_add_pd(fuel_on, cost_at_x4(next_on, _mm256_loadu_pd(pos.on.as_ptr().add(c)), i, phi));
+        if layers == 1 {
+            _mm256_storeu_pd(out0.as_mut_ptr().add(c), _mm256_min_pd(c_off, c_on));
+        } else {
+            let c_start =
+                _mm256_add_pd(fuel_start, cost_at_x4(next_on, _mm256_loadu_pd(pos.start.as_ptr().add(c)), i, phi));
+            _mm256_storeu_pd(out0.as_mut_ptr().add(c), _mm256_min_pd(c_off, _mm256_add_pd(c_start, pen)));
+            _mm256_storeu_pd(out1.as_mut_ptr().add(c), _mm256_min_pd(c_off, c_on));
+        }
+    }
+    done
+}
+
+/// [`recursion_chunk_body`] with the widest vector unit the CPU has.
+#[allow(clippy::too_many_arguments)]
+fn recursion_chunk(
+    nodes: &Nodes,
+    lim: &Limits,
+    s: &StepData,
+    next: &[f64],
+    start: usize,
+    out0: &mut [f64],
+    out1: &mut [f64],
+    g: usize,
+    layers: usize,
+    scratch: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked on the line above).
+        return unsafe { recursion_chunk_avx2(nodes, lim, s, next, start, out0, out1, g, layers, scratch) };
+    }
+    recursion_chunk_body(nodes, lim, s, next, start, out0, out1, g, layers, scratch)
 }
 
 /// Workspace of the solver: allocated once for a number of steps and grid points.
