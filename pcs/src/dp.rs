@@ -375,8 +375,18 @@ unsafe fn cost_at_x4(
     let last = _mm_set1_epi32((row.len() - 2) as i32);
     let j = _mm_min_epi32(_mm_max_epi32(_mm256_cvttpd_epi32(_mm256_max_pd(pos, zero)), _mm_setzero_si128()), last);
     let f = _mm256_min_pd(_mm256_sub_pd(pos, _mm256_cvtepi32_pd(j)), _mm256_set1_pd(1.0));
-    let a = _mm256_i32gather_pd::<8>(row.as_ptr(), j);
-    let b = _mm256_i32gather_pd::<8>(row.as_ptr().add(1), j);
+    // The next SOC moves by about the same amount at neighbouring nodes, so the four
+    // indices are mostly consecutive: then two plain loads give the same values as the
+    // gathers.
+    let j0 = _mm_cvtsi128_si32(j);
+    let consecutive =
+        _mm_movemask_epi8(_mm_cmpeq_epi32(j, _mm_add_epi32(_mm_set1_epi32(j0), _mm_setr_epi32(0, 1, 2, 3))));
+    let (a, b) = if consecutive == 0xffff && (j0 as usize) + 5 <= row.len() {
+        let p = row.as_ptr().add(j0 as usize);
+        (_mm256_loadu_pd(p), _mm256_loadu_pd(p.add(1)))
+    } else {
+        (_mm256_i32gather_pd::<8>(row.as_ptr(), j), _mm256_i32gather_pd::<8>(row.as_ptr().add(1), j))
+    };
     let v = _mm256_add_pd(a, _mm256_mul_pd(f, _mm256_sub_pd(b, a)));
     let hold = _mm256_add_pd(phi, _mm256_loadu_pd(row.as_ptr().add(i)));
     let feasible = _mm256_cmp_pd::<_CMP_GE_OQ>(pos, zero);
