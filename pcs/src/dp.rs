@@ -166,6 +166,10 @@ const CHUNK: usize = 512;
 /// pool; below, the synchronisation per step costs more than it saves.
 pub const PARALLEL_NODES: usize = 2048;
 
+/// Parts of a step's grid per thread of the pool in the parallel recursion: a few, so that
+/// a thread the machine delays is balanced by work stealing, each still many chunks long.
+const PARTS_PER_THREAD: usize = 2;
+
 /// The SOC grid nodes and their circuit values (U_oc, U_oc², 4 R_i).
 struct Nodes<'a> {
     soc: &'a [f64],
@@ -464,6 +468,52 @@ fn recursion_chunk(
     recursion_chunk_body(nodes, lim, s, next, start, out0, out1, g, layers, scratch)
 }
 
+/// Where one part of a step's recursion writes J_k: the f64 values the next step reads
+/// (`cost0`, `cost1`) and the stored f32 rows (`j0`, `j1`), per layer; layer 1's are empty
+/// with one layer.
+struct Outputs<'a> {
+    cost0: &'a mut [f64],
+    cost1: &'a mut [f64],
+    j0: &'a mut [f32],
+    j1: &'a mut [f32],
+}
+
+/// The recursion (3.85) of one step for the nodes `start..start + out.cost0.len()`, in
+/// chunks of [`CHUNK`] nodes ([`recursion_chunk`]); `scratch` holds one chunk's grid
+/// positions (3 × min(CHUNK, nodes)).
+#[allow(clippy::too_many_arguments)]
+fn recursion_part(
+    nodes: &Nodes,
+    lim: &Limits,
+    s: &StepData,
+    next: &[f64],
+    start: usize,
+    out: Outputs,
+    g: usize,
+    layers: usize,
+    scratch: &mut [f64],
+) {
+    let m = out.cost0.len();
+    let mut a = 0;
+    while a < m {
+        let b = (a + CHUNK).min(m);
+        let (cost0, j0) = (&mut out.cost0[a..b], &mut out.j0[a..b]);
+        if layers == 2 {
+            let (cost1, j1) = (&mut out.cost1[a..b], &mut out.j1[a..b]);
+            recursion_chunk(nodes, lim, s, next, start + a, cost0, cost1, g, 2, scratch);
+            for (d, x) in j1.iter_mut().zip(cost1.iter()) {
+                *d = *x as f32;
+            }
+        } else {
+            recursion_chunk(nodes, lim, s, next, start + a, cost0, &mut [], g, 1, scratch);
+        }
+        for (d, x) in j0.iter_mut().zip(cost0.iter()) {
+            *d = *x as f32;
+        }
+        a = b;
+    }
+}
+
 /// Workspace of the solver: allocated once for a number of steps and grid points.
 #[derive(Clone, Debug)]
 pub struct DpSolver {
@@ -611,7 +661,15 @@ impl DpSolver {
             x_lo: x0 - 1e-12,
             x_hi: x1 + 1e-12,
         };
-        let parallel = g * layers >= PARALLEL_NODES;
+        // Every node is independent given J_{k+1}: the parts give the same numbers whichever
+        // thread computes them, so the result does not depend on the thread count.
+        let threads = if g * layers >= PARALLEL_NODES { rayon::current_num_threads() } else { 1 };
+        let part = if threads > 1 { g.div_ceil(PARTS_PER_THREAD * threads).next_multiple_of(4) } else { g };
+        let part_scratch = 3 * CHUNK.min(part);
+        let parts = g.div_ceil(part);
+        if self.scratch.len() < parts * part_scratch {
+            self.scratch.resize(parts * part_scratch, 0.0);
+        }
         for k in (0..n).rev() {
             let s = &profile.steps[k];
             let power_ok = |p: f64| p <= model.p_discharge_max && p >= model.p_charge_max - 1e-6;
@@ -629,36 +687,35 @@ impl DpSolver {
             };
             let next = &self.next[..];
             let (cur0, cur1) = self.cur.split_at_mut(g);
-            // Every node is independent given J_{k+1}: the chunks give the same numbers
-            // whichever thread computes them, so the result does not depend on the
-            // thread count.
-            if parallel {
+            let base = k * layers * g;
+            let (j0, j1) = self.j[base..base + layers * g].split_at_mut(g);
+            let task = |p: usize, out: Outputs, scratch: &mut [f64]| {
+                recursion_part(&nodes, &limits, &step, next, p * part, out, g, layers, scratch)
+            };
+            if parts == 1 {
+                task(0, Outputs { cost0: cur0, cost1: cur1, j0, j1 }, &mut self.scratch[..part_scratch]);
+            } else {
                 use rayon::prelude::*;
-                let scratch = || vec![0.0; 3 * CHUNK];
+                let scratch = self.scratch.par_chunks_mut(part_scratch);
                 if layers == 1 {
-                    cur0.par_chunks_mut(CHUNK).enumerate().for_each_init(scratch, |buf, (c, out)| {
-                        recursion_chunk(&nodes, &limits, &step, next, c * CHUNK, out, &mut [], g, 1, buf);
-                    });
-                } else {
-                    cur0.par_chunks_mut(CHUNK).zip(cur1.par_chunks_mut(CHUNK)).enumerate().for_each_init(
-                        scratch,
-                        |buf, (c, (out0, out1))| {
-                            recursion_chunk(&nodes, &limits, &step, next, c * CHUNK, out0, out1, g, 2, buf)
+                    cur0.par_chunks_mut(part).zip(j0.par_chunks_mut(part)).zip(scratch).enumerate().for_each(
+                        |(p, ((cost0, j0), scratch))| {
+                            task(p, Outputs { cost0, cost1: &mut [], j0, j1: &mut [] }, scratch)
                         },
                     );
-                }
-            } else {
-                for (c, out0) in cur0.chunks_mut(CHUNK).enumerate() {
-                    let start = c * CHUNK;
-                    let out1 = if layers == 2 { &mut cur1[start..start + out0.len()] } else { &mut [][..] };
-                    recursion_chunk(&nodes, &limits, &step, next, start, out0, out1, g, layers, &mut self.scratch);
+                } else {
+                    cur0.par_chunks_mut(part)
+                        .zip(cur1.par_chunks_mut(part))
+                        .zip(j0.par_chunks_mut(part))
+                        .zip(j1.par_chunks_mut(part))
+                        .zip(scratch)
+                        .enumerate()
+                        .for_each(|(p, ((((cost0, cost1), j0), j1), scratch))| {
+                            task(p, Outputs { cost0, cost1, j0, j1 }, scratch)
+                        });
                 }
             }
             std::mem::swap(&mut self.next, &mut self.cur);
-            let base = k * layers * g;
-            for (dst, src) in self.j[base..base + layers * g].iter_mut().zip(&self.next) {
-                *dst = *src as f32;
-            }
         }
         let pen = options.start_penalty;
         self.solved_penalty = Some(pen);
