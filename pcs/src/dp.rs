@@ -246,10 +246,10 @@ fn cost_at(row: &[f64], pos: f64, i: usize, phi: f64) -> f64 {
     }
 }
 
-/// One step of the recursion (3.85) for the nodes `start..start + out0.len()`: J_k of
-/// layer 0 (ICE off before) into `out0` and, with two layers, of layer 1 (ICE on before)
-/// into `out1`, from J_{k+1} in `next` (layer-major, `g` nodes per layer). `scratch` holds
-/// the grid positions (at least 3 × `out0.len()`, reused across calls).
+/// One step of the recursion (3.85) for the nodes `start..start + out.cost0.len()`: J_k of
+/// layer 0 (ICE off before) and, with two layers, of layer 1 (ICE on before) into `out`,
+/// from J_{k+1} in `next` (layer-major, `g` nodes per layer). `scratch` holds the grid
+/// positions (at least 3 × the chunk's nodes, reused across calls).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn recursion_chunk_body(
@@ -258,13 +258,12 @@ fn recursion_chunk_body(
     s: &StepData,
     next: &[f64],
     start: usize,
-    out0: &mut [f64],
-    out1: &mut [f64],
+    out: &mut Outputs,
     g: usize,
     layers: usize,
     scratch: &mut [f64],
 ) {
-    let m = out0.len();
+    let m = out.cost0.len();
     let (pos_off, rest) = scratch.split_at_mut(m);
     let (pos_on, rest) = rest.split_at_mut(m);
     let pos_start = &mut rest[..m];
@@ -274,7 +273,7 @@ fn recursion_chunk_body(
         positions(nodes, lim, s.p_start, s.start_ok, false, start, pos_start);
     }
     let pos = Positions { off: pos_off, on: pos_on, start: pos_start };
-    costs(s, next, start, &pos, out0, out1, g, layers, 0);
+    costs(s, next, start, &pos, out, g, layers, 0);
 }
 
 /// The grid positions of one chunk's nodes per control.
@@ -285,7 +284,7 @@ struct Positions<'a> {
 }
 
 /// The minimum over ζ (3.85) for the chunk's nodes `from..` (scalar): J_k of layer 0 into
-/// `out0`, of layer 1 into `out1`.
+/// `out`'s layer 0, of layer 1 into its layer 1.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn costs(
@@ -293,13 +292,12 @@ fn costs(
     next: &[f64],
     start: usize,
     pos: &Positions,
-    out0: &mut [f64],
-    out1: &mut [f64],
+    out: &mut Outputs,
     g: usize,
     layers: usize,
     from: usize,
 ) {
-    let m = out0.len();
+    let m = out.cost0.len();
     let next_off = &next[0..g];
     let next_on = &next[(layers - 1) * g..layers * g];
     if layers == 1 {
@@ -307,7 +305,8 @@ fn costs(
             let i = start + c;
             let c_off = cost_at(next_off, pos.off[c], i, s.phi);
             let c_on = s.fuel_on + cost_at(next_on, pos.on[c], i, s.phi);
-            out0[c] = c_off.min(c_on);
+            let j = c_off.min(c_on);
+            (out.cost0[c], out.j0[c]) = (j, j as f32);
         }
     } else {
         for c in from..m {
@@ -316,8 +315,9 @@ fn costs(
             let c_on = s.fuel_on + cost_at(next_on, pos.on[c], i, s.phi);
             // Layer 0: the ICE was off, "on" is a start; layer 1: it was running.
             let c_start = s.fuel_start + cost_at(next_on, pos.start[c], i, s.phi);
-            out0[c] = c_off.min(c_start + s.pen);
-            out1[c] = c_off.min(c_on);
+            let (j0, j1) = (c_off.min(c_start + s.pen), c_off.min(c_on));
+            (out.cost0[c], out.j0[c]) = (j0, j0 as f32);
+            (out.cost1[c], out.j1[c]) = (j1, j1 as f32);
         }
     }
 }
@@ -338,13 +338,12 @@ unsafe fn recursion_chunk_avx2(
     s: &StepData,
     next: &[f64],
     start: usize,
-    out0: &mut [f64],
-    out1: &mut [f64],
+    out: &mut Outputs,
     g: usize,
     layers: usize,
     scratch: &mut [f64],
 ) {
-    let m = out0.len();
+    let m = out.cost0.len();
     let (pos_off, rest) = scratch.split_at_mut(m);
     let (pos_on, rest) = rest.split_at_mut(m);
     let pos_start = &mut rest[..m];
@@ -354,8 +353,8 @@ unsafe fn recursion_chunk_avx2(
         positions(nodes, lim, s.p_start, s.start_ok, false, start, pos_start);
     }
     let pos = Positions { off: pos_off, on: pos_on, start: pos_start };
-    let done = costs_avx2(s, next, start, &pos, out0, out1, g, layers);
-    costs(s, next, start, &pos, out0, out1, g, layers, done);
+    let done = costs_avx2(s, next, start, &pos, out, g, layers);
+    costs(s, next, start, &pos, out, g, layers, done);
 }
 
 /// [`cost_at`] for four consecutive nodes `i..i + 4` with AVX2: the same operations in the
@@ -410,18 +409,23 @@ unsafe fn costs_avx2(
     next: &[f64],
     start: usize,
     pos: &Positions,
-    out0: &mut [f64],
-    out1: &mut [f64],
+    out: &mut Outputs,
     g: usize,
     layers: usize,
 ) -> usize {
     use std::arch::x86_64::*;
-    let m = out0.len();
+    let m = out.cost0.len();
     let done = m - m % 4;
     let next_off = &next[0..g];
     let next_on = &next[(layers - 1) * g..layers * g];
     let fits = |v: &[f64]| v.len() >= m;
-    if !(start + m <= g && g >= 2 && fits(pos.off) && fits(pos.on) && (layers == 1 || fits(pos.start) && fits(out1))) {
+    if !(start + m <= g
+        && g >= 2
+        && fits(pos.off)
+        && fits(pos.on)
+        && out.j0.len() >= m
+        && (layers == 1 || fits(pos.start) && fits(out.cost1) && out.j1.len() >= m))
+    {
         return 0;
     }
     let phi = _mm256_set1_pd(s.phi);
@@ -435,12 +439,18 @@ unsafe fn costs_avx2(
         let c_off = cost_at_x4(next_off, _mm256_loadu_pd(pos.off.as_ptr().add(c)), i, phi);
         let c_on = _mm256_add_pd(fuel_on, cost_at_x4(next_on, _mm256_loadu_pd(pos.on.as_ptr().add(c)), i, phi));
         if layers == 1 {
-            _mm256_storeu_pd(out0.as_mut_ptr().add(c), _mm256_min_pd(c_off, c_on));
+            let j = _mm256_min_pd(c_off, c_on);
+            _mm256_storeu_pd(out.cost0.as_mut_ptr().add(c), j);
+            _mm_storeu_ps(out.j0.as_mut_ptr().add(c), _mm256_cvtpd_ps(j));
         } else {
             let c_start =
                 _mm256_add_pd(fuel_start, cost_at_x4(next_on, _mm256_loadu_pd(pos.start.as_ptr().add(c)), i, phi));
-            _mm256_storeu_pd(out0.as_mut_ptr().add(c), _mm256_min_pd(c_off, _mm256_add_pd(c_start, pen)));
-            _mm256_storeu_pd(out1.as_mut_ptr().add(c), _mm256_min_pd(c_off, c_on));
+            let j0 = _mm256_min_pd(c_off, _mm256_add_pd(c_start, pen));
+            let j1 = _mm256_min_pd(c_off, c_on);
+            _mm256_storeu_pd(out.cost0.as_mut_ptr().add(c), j0);
+            _mm256_storeu_pd(out.cost1.as_mut_ptr().add(c), j1);
+            _mm_storeu_ps(out.j0.as_mut_ptr().add(c), _mm256_cvtpd_ps(j0));
+            _mm_storeu_ps(out.j1.as_mut_ptr().add(c), _mm256_cvtpd_ps(j1));
         }
     }
     done
@@ -454,8 +464,7 @@ fn recursion_chunk(
     s: &StepData,
     next: &[f64],
     start: usize,
-    out0: &mut [f64],
-    out1: &mut [f64],
+    out: &mut Outputs,
     g: usize,
     layers: usize,
     scratch: &mut [f64],
@@ -463,9 +472,9 @@ fn recursion_chunk(
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2 (checked on the line above).
-        return unsafe { recursion_chunk_avx2(nodes, lim, s, next, start, out0, out1, g, layers, scratch) };
+        return unsafe { recursion_chunk_avx2(nodes, lim, s, next, start, out, g, layers, scratch) };
     }
-    recursion_chunk_body(nodes, lim, s, next, start, out0, out1, g, layers, scratch)
+    recursion_chunk_body(nodes, lim, s, next, start, out, g, layers, scratch)
 }
 
 /// Where one part of a step's recursion writes J_k: the f64 values the next step reads
@@ -497,19 +506,13 @@ fn recursion_part(
     let mut a = 0;
     while a < m {
         let b = (a + CHUNK).min(m);
-        let (cost0, j0) = (&mut out.cost0[a..b], &mut out.j0[a..b]);
-        if layers == 2 {
-            let (cost1, j1) = (&mut out.cost1[a..b], &mut out.j1[a..b]);
-            recursion_chunk(nodes, lim, s, next, start + a, cost0, cost1, g, 2, scratch);
-            for (d, x) in j1.iter_mut().zip(cost1.iter()) {
-                *d = *x as f32;
-            }
-        } else {
-            recursion_chunk(nodes, lim, s, next, start + a, cost0, &mut [], g, 1, scratch);
-        }
-        for (d, x) in j0.iter_mut().zip(cost0.iter()) {
-            *d = *x as f32;
-        }
+        let mut chunk = Outputs {
+            cost0: &mut out.cost0[a..b],
+            cost1: if layers == 2 { &mut out.cost1[a..b] } else { &mut [] },
+            j0: &mut out.j0[a..b],
+            j1: if layers == 2 { &mut out.j1[a..b] } else { &mut [] },
+        };
+        recursion_chunk(nodes, lim, s, next, start + a, &mut chunk, g, layers, scratch);
         a = b;
     }
 }
