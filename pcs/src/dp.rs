@@ -189,6 +189,9 @@ struct Limits {
     i_hi: f64,
     x_lo: f64,
     x_hi: f64,
+    /// Use the AVX2 kernel where the CPU has it (false: the portable code only; the tests
+    /// compare the two).
+    vector: bool,
 }
 
 /// What one step of the profile gives the recursion: battery power and fuel per control,
@@ -470,7 +473,7 @@ fn recursion_chunk(
     scratch: &mut [f64],
 ) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
+    if lim.vector && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2 (checked on the line above).
         return unsafe { recursion_chunk_avx2(nodes, lim, s, next, start, out, g, layers, scratch) };
     }
@@ -538,6 +541,8 @@ pub struct DpSolver {
     /// SOC grid of the last backward recursion: first node and 1 / spacing.
     x0: f64,
     inv_dx: f64,
+    /// The recursion may use the CPU's vector extensions (AVX2); false only in tests.
+    vector: bool,
 }
 
 impl DpSolver {
@@ -579,12 +584,24 @@ impl DpSolver {
             solved_penalty: None,
             x0: 0.0,
             inv_dx: 1.0,
+            vector: true,
         })
     }
 
     /// Steps of the problem this workspace holds.
     pub fn steps(&self) -> usize {
         self.steps
+    }
+
+    /// The stored cost-to-go J_k on the grid nodes (f32, `grid` values from SOC_min to
+    /// SOC_max) of step `k` (0..=steps), for the ICE off (`ice_was_on` false) or on in the
+    /// step before (with one layer both are the same row); `None` before
+    /// [`Self::backward`] or for `k` out of range.
+    pub fn cost_to_go(&self, k: usize, ice_was_on: bool) -> Option<&[f32]> {
+        self.solved_penalty?;
+        let l = usize::from(ice_was_on && self.layers == 2);
+        let base = (k.checked_mul(self.layers)? + l) * self.grid;
+        self.j.get(base..base + self.grid)
     }
 
     /// Solves the problem of `options` over `profile` (whose length must be this
@@ -663,6 +680,7 @@ impl DpSolver {
             i_hi: model.i_discharge_max,
             x_lo: x0 - 1e-12,
             x_hi: x1 + 1e-12,
+            vector: self.vector,
         };
         // Every node is independent given J_{k+1}: the parts give the same numbers whichever
         // thread computes them, so the result does not depend on the thread count.
@@ -922,4 +940,49 @@ fn final_soc_error(model: &QuasistaticModel, profile: &CycleProfile, o: &DpOptio
 /// Solves with a fresh workspace.
 pub fn solve(model: &QuasistaticModel, profile: &CycleProfile, options: &DpOptions) -> Result<PcsPlan, PcsError> {
     DpSolver::new(profile.len(), options.grid, options.layers(model))?.solve(model, profile, options)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::quasistatic::{EcvtOptimal, StyleLine};
+    use hev_cycle::Cycle;
+
+    /// The AVX2 kernel and the portable code give the same cost-to-go bit for bit: grids
+    /// that are not multiples of four (the scalar remainder), below and above the parallel
+    /// threshold, one and two layers, two engine-speed lines.
+    #[test]
+    fn the_vector_kernel_gives_the_portable_cost_to_go_bit_for_bit() {
+        let data = VehicleData::default_data().unwrap();
+        let cycle = Cycle::from_csv_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../cycles/wltc_3b.csv")).unwrap();
+        let mut compared = 0;
+        for (start_time, line) in [(1.0, 0), (0.0, 1), (1.0, 1)] {
+            let mut model = QuasistaticModel::from_data(&data);
+            model.start_time = start_time;
+            let profile = if line == 0 {
+                model.profile(&cycle, 1.0, 0.5, &EcvtOptimal::from_data(&data)).unwrap()
+            } else {
+                model.profile(&cycle, 1.0, 0.5, &StyleLine::from_data(&data)).unwrap()
+            };
+            let profile = profile.truncated(900);
+            for grid in [2, 3, 7, 64, 301, 1027] {
+                let mut options = DpOptions::from_data(&data, 0.6);
+                options.grid = grid;
+                options.soc_final = 0.4;
+                let layers = options.layers(&model);
+                let mut vector = DpSolver::new(profile.len(), grid, layers).unwrap();
+                let mut portable = DpSolver::new(profile.len(), grid, layers).unwrap();
+                portable.vector = false;
+                vector.backward(&model, &profile, &options).unwrap();
+                portable.backward(&model, &profile, &options).unwrap();
+                let bits = |s: &DpSolver| s.j.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&vector), bits(&portable), "grid {grid}, start time {start_time}, line {line}");
+                // Not a trivial table: the cost-to-go varies over the grid.
+                let j0 = vector.cost_to_go(0, false).unwrap();
+                assert!(j0.iter().any(|&x| x != j0[0]), "grid {grid}");
+                compared += 1;
+            }
+        }
+        assert_eq!(compared, 18);
+    }
 }
