@@ -1,6 +1,7 @@
 //! Solver benchmark (SPEC §10): DP solve time for 1800 steps (WLTC 3b) and 3646 steps
 //! (WLTC twice, 3600 s, followed by the first 46 s of WLTC once more: the length of the
-//! thesis's Graz cycle) at 64 and 4096 SOC points, on rayon's default pool (every core; from
+//! thesis's Graz cycle) at 64, 256 (the closed-loop tests' grid) and 4096 SOC points, two
+//! layers (SOC and the ICE state), on rayon's default pool (every core; from
 //! `PARALLEL_NODES` nodes per step the recursion runs in parallel) and on one thread; and
 //! the quasistatic forward pass over WLTC with a given schedule. Best of 5 (forward pass: of
 //! 200).
@@ -30,7 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for ((name, prof, soc_init, soc_final), threads) in
         cases.iter().map(|c| (*c, "all threads")).chain(cases.iter().map(|c| (*c, "1 thread")))
     {
-        for grid in [64, 4096] {
+        for grid in [64, 256, 4096] {
             let mut o = DpOptions::from_data(&data, soc_init);
             o.grid = grid;
             o.soc_final = soc_final;

@@ -14,7 +14,18 @@
 //!   battery limits or the SOC window are crossed (the state then stays where it was).
 //! - §3.4.3: everything that does not depend on χ (battery power and fuel per step and
 //!   control) comes precalculated in the [`CycleProfile`]; U_oc and R_i are precalculated
-//!   per grid node; the inner loop is two square roots and two interpolations per node.
+//!   per grid node; the inner loop is one square root, one division and one interpolation
+//!   per node and control (off, on, and with two layers the start), both layers in one pass.
+//! - Speed (issue #13): per step the grid is cut into chunks of `CHUNK` (512) nodes; per chunk a
+//!   branch-free loop gives every control's next SOC as a grid position, then a second loop
+//!   interpolates J_{k+1} and takes the minimum over ζ for both layers and stores J_k (f64
+//!   for the next step, f32 for the forward pass). On x86-64 CPUs with AVX2 (checked at run
+//!   time) both loops run four nodes at a time, the interpolation with two plain loads where
+//!   the four indices are consecutive and gathers otherwise; there is no FMA, so every
+//!   operation rounds as in the portable code and J is the same bit for bit (unit test).
+//!   From [`PARALLEL_NODES`] nodes per step the grid is split into a few parts per thread of
+//!   the rayon pool; each node is computed by the same code from the same J_{k+1}, so the
+//!   result does not depend on the thread count (`tests/dp_threads.rs`).
 //! - Forward pass: from the actual SOC_0 (off the grid), per step both controls are
 //!   evaluated with the continuous SOC and the stored J_{k+1}; the cheaper one (ties: off)
 //!   is ζ*(k), and the SOC follows the quasistatic model exactly, so the planned SOC and fuel
@@ -158,8 +169,7 @@ fn interp<T: Copy + Into<f64>>(row: &[T], x0: f64, inv_dx: f64, x: f64) -> f64 {
 /// Largest cost-to-go table [f32 elements] a workspace allocates (1 GiB).
 pub const MAX_COST_TO_GO: usize = 1 << 28;
 
-/// Nodes per chunk of the recursion (the unit of work of a thread; its grid positions fit
-/// the L1 cache).
+/// Nodes per chunk of the recursion (its grid positions fit the L1 cache).
 const CHUNK: usize = 512;
 
 /// From this many nodes per step (grid × layers) the recursion runs on the rayon thread
