@@ -25,7 +25,10 @@
 //!   operation rounds as in the portable code and J is the same bit for bit (unit test).
 //!   From [`PARALLEL_NODES`] nodes per step the grid is split into a few parts per thread of
 //!   the rayon pool; each node is computed by the same code from the same J_{k+1}, so the
-//!   result does not depend on the thread count (`tests/dp_threads.rs`).
+//!   result does not depend on the thread count (`tests/dp_threads.rs`). Every 16 blocks of
+//!   64 steps one block runs serially and one in parallel, and the faster way runs until the
+//!   next probe: on cores busy with other work, waiting for a delayed thread at every step
+//!   costs more than the second thread saves.
 //! - Forward pass: from the actual SOC_0 (off the grid), per step both controls are
 //!   evaluated with the continuous SOC and the stored J_{k+1}; the cheaper one (ties: off)
 //!   is ζ*(k), and the SOC follows the quasistatic model exactly, so the planned SOC and fuel
@@ -530,6 +533,52 @@ fn recursion_part(
     }
 }
 
+/// Steps per block of the serial/parallel choice of the recursion.
+const PROBE_BLOCK: usize = 64;
+
+/// Blocks between two probes (the first two blocks of each period are the probe).
+const PROBE_PERIOD: usize = 16;
+
+/// Chooses per block of [`PROBE_BLOCK`] steps whether the recursion runs serially or on the
+/// thread pool: every [`PROBE_PERIOD`] blocks one block runs serially and one in parallel,
+/// timed, and the faster way runs the blocks up to the next probe. On a machine whose cores
+/// are busy with other work, waiting for a delayed thread at every step costs more than the
+/// second thread saves. Both ways give the same numbers, so the choice (which depends on the
+/// machine's load) does not change the result.
+struct ModeProbe {
+    enabled: bool,
+    /// Wall time of the last serial and parallel probe block.
+    times: [Duration; 2],
+    block_start: Instant,
+    current: bool,
+}
+
+impl ModeProbe {
+    fn new(enabled: bool) -> Self {
+        ModeProbe { enabled, times: [Duration::ZERO; 2], block_start: Instant::now(), current: false }
+    }
+
+    /// Whether the `i`-th step of the recursion (in the order computed) runs in parallel.
+    fn parallel(&mut self, i: usize) -> bool {
+        if !self.enabled {
+            return false;
+        }
+        if i % PROBE_BLOCK == 0 {
+            let block = i / PROBE_BLOCK;
+            if block > 0 && (block - 1) % PROBE_PERIOD < 2 {
+                self.times[(block - 1) % PROBE_PERIOD] = self.block_start.elapsed();
+            }
+            self.block_start = Instant::now();
+            self.current = match block % PROBE_PERIOD {
+                0 => false,
+                1 => true,
+                _ => self.times[1] < self.times[0],
+            };
+        }
+        self.current
+    }
+}
+
 /// Workspace of the solver: allocated once for a number of steps and grid points.
 #[derive(Clone, Debug)]
 pub struct DpSolver {
@@ -697,11 +746,15 @@ impl DpSolver {
         let threads = if g * layers >= PARALLEL_NODES { rayon::current_num_threads() } else { 1 };
         let part = if threads > 1 { g.div_ceil(PARTS_PER_THREAD * threads).next_multiple_of(4) } else { g };
         let part_scratch = 3 * CHUNK.min(part);
+        let serial_scratch = 3 * CHUNK.min(g);
         let parts = g.div_ceil(part);
-        if self.scratch.len() < parts * part_scratch {
-            self.scratch.resize(parts * part_scratch, 0.0);
+        let scratch_len = (parts * part_scratch).max(serial_scratch);
+        if self.scratch.len() < scratch_len {
+            self.scratch.resize(scratch_len, 0.0);
         }
+        let mut mode = ModeProbe::new(parts > 1);
         for k in (0..n).rev() {
+            let parallel = mode.parallel(n - 1 - k);
             let s = &profile.steps[k];
             let power_ok = |p: f64| p <= model.p_discharge_max && p >= model.p_charge_max - 1e-6;
             let step = StepData {
@@ -723,8 +776,9 @@ impl DpSolver {
             let task = |p: usize, out: Outputs, scratch: &mut [f64]| {
                 recursion_part(&nodes, &limits, &step, next, p * part, out, g, layers, scratch)
             };
-            if parts == 1 {
-                task(0, Outputs { cost0: cur0, cost1: cur1, j0, j1 }, &mut self.scratch[..part_scratch]);
+            if !parallel {
+                let out = Outputs { cost0: cur0, cost1: cur1, j0, j1 };
+                recursion_part(&nodes, &limits, &step, next, 0, out, g, layers, &mut self.scratch[..serial_scratch]);
             } else {
                 use rayon::prelude::*;
                 let scratch = self.scratch.par_chunks_mut(part_scratch);
@@ -994,5 +1048,23 @@ mod tests {
             }
         }
         assert_eq!(compared, 18);
+    }
+
+    /// The probe runs one block serially and one in parallel every period, then the faster
+    /// way; disabled (small grids, one thread) it stays serial.
+    #[test]
+    fn the_mode_probe_times_both_ways_then_keeps_the_faster() {
+        let mut off = ModeProbe::new(false);
+        assert!((0..5 * PROBE_BLOCK).all(|i| !off.parallel(i)));
+        let mut probe = ModeProbe::new(true);
+        assert!((0..PROBE_BLOCK).all(|i| !probe.parallel(i)), "first block serial");
+        assert!((PROBE_BLOCK..2 * PROBE_BLOCK).all(|i| probe.parallel(i)), "second block parallel");
+        // Pretend the serial block took 1 ms and the parallel one (timed at the next block's
+        // start) a second.
+        probe.times[0] = Duration::from_millis(1);
+        probe.block_start = Instant::now().checked_sub(Duration::from_secs(1)).unwrap();
+        let later: Vec<bool> = (2 * PROBE_BLOCK..PROBE_PERIOD * PROBE_BLOCK).map(|i| probe.parallel(i)).collect();
+        assert!(later.iter().all(|&p| !p), "the faster (serial) way runs until the next probe");
+        assert!(!probe.parallel(PROBE_PERIOD * PROBE_BLOCK), "the next probe starts serially");
     }
 }
