@@ -204,6 +204,7 @@ struct Limits {
     x_hi: f64,
     /// Use the AVX2 kernel where the CPU has it (false: the portable code only; the tests
     /// compare the two).
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     vector: bool,
 }
 
