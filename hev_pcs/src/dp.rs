@@ -14,7 +14,21 @@
 //!   battery limits or the SOC window are crossed (the state then stays where it was).
 //! - §3.4.3: everything that does not depend on χ (battery power and fuel per step and
 //!   control) comes precalculated in the [`CycleProfile`]; U_oc and R_i are precalculated
-//!   per grid node; the inner loop is two square roots and two interpolations per node.
+//!   per grid node; the inner loop is one square root, one division and one interpolation
+//!   per node and control (off, on, and with two layers the start), both layers in one pass.
+//! - Speed (issue #13): per step the grid is cut into chunks of `CHUNK` (512) nodes; per chunk a
+//!   branch-free loop gives every control's next SOC as a grid position, then a second loop
+//!   interpolates J_{k+1} and takes the minimum over ζ for both layers and stores J_k (f64
+//!   for the next step, f32 for the forward pass). On x86-64 CPUs with AVX2 (checked at run
+//!   time) both loops run four nodes at a time, the interpolation with two plain loads where
+//!   the four indices are consecutive and gathers otherwise; there is no FMA, so every
+//!   operation rounds as in the portable code and J is the same bit for bit (unit test).
+//!   From [`PARALLEL_NODES`] nodes per step the grid is split into a few parts per thread of
+//!   the rayon pool; each node is computed by the same code from the same J_{k+1}, so the
+//!   result does not depend on the thread count (`tests/dp_threads.rs`). Every 16 blocks of
+//!   64 steps one block runs serially and one in parallel, and the faster way runs until the
+//!   next probe: on cores busy with other work, waiting for a delayed thread at every step
+//!   costs more than the second thread saves.
 //! - Forward pass: from the actual SOC_0 (off the grid), per step both controls are
 //!   evaluated with the continuous SOC and the stored J_{k+1}; the cheaper one (ties: off)
 //!   is ζ*(k), and the SOC follows the quasistatic model exactly, so the planned SOC and fuel
@@ -158,13 +172,16 @@ fn interp<T: Copy + Into<f64>>(row: &[T], x0: f64, inv_dx: f64, x: f64) -> f64 {
 /// Largest cost-to-go table [f32 elements] a workspace allocates (1 GiB).
 pub const MAX_COST_TO_GO: usize = 1 << 28;
 
-/// Nodes per chunk of the recursion (the unit of work of a thread; its grid positions fit
-/// the L1 cache).
+/// Nodes per chunk of the recursion (its grid positions fit the L1 cache).
 const CHUNK: usize = 512;
 
 /// From this many nodes per step (grid × layers) the recursion runs on the rayon thread
 /// pool; below, the synchronisation per step costs more than it saves.
 pub const PARALLEL_NODES: usize = 2048;
+
+/// Parts of a step's grid per thread of the pool in the parallel recursion: a few, so that
+/// a thread the machine delays is balanced by work stealing, each still many chunks long.
+const PARTS_PER_THREAD: usize = 2;
 
 /// The SOC grid nodes and their circuit values (U_oc, U_oc², 4 R_i).
 struct Nodes<'a> {
@@ -185,6 +202,10 @@ struct Limits {
     i_hi: f64,
     x_lo: f64,
     x_hi: f64,
+    /// Use the AVX2 kernel where the CPU has it (false: the portable code only; the tests
+    /// compare the two).
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    vector: bool,
 }
 
 /// What one step of the profile gives the recursion: battery power and fuel per control,
@@ -225,22 +246,234 @@ fn positions(nodes: &Nodes, lim: &Limits, p: f64, ok: bool, hold_at_max: bool, s
 }
 
 /// J_{k+1} at a grid position (linear between nodes), or Φ + J_{k+1}(χ_i) where the
-/// position is infeasible (−1: the state stays where it was).
+/// position is infeasible (−1: the state stays where it was). Branch-free (both values are
+/// computed, one is selected), so the loops over the nodes vectorise with gathers.
 #[inline(always)]
 fn cost_at(row: &[f64], pos: f64, i: usize, phi: f64) -> f64 {
+    let last = row.len() - 2;
+    // pos < the grid size ≤ MAX_COST_TO_GO < 2^31: the i32 conversion is exact.
+    let j = ((pos.max(0.0) as i32) as usize).min(last);
+    let f = (pos - j as f64).min(1.0);
+    let (a, b) = (row[j], row[j + 1]);
+    let v = a + f * (b - a);
     if pos >= 0.0 {
-        let j = (pos as usize).min(row.len() - 2);
-        let f = (pos - j as f64).min(1.0);
-        row[j] + f * (row[j + 1] - row[j])
+        v
     } else {
         phi + row[i]
     }
 }
 
-/// One step of the recursion (3.85) for the nodes `start..start + out0.len()`: J_k of
-/// layer 0 (ICE off before) into `out0` and, with two layers, of layer 1 (ICE on before)
-/// into `out1`, from J_{k+1} in `next` (layer-major, `g` nodes per layer). `scratch` holds
-/// the grid positions (at least 3 × `out0.len()`, reused across calls).
+/// One step of the recursion (3.85) for the nodes `start..start + out.cost0.len()`: J_k of
+/// layer 0 (ICE off before) and, with two layers, of layer 1 (ICE on before) into `out`,
+/// from J_{k+1} in `next` (layer-major, `g` nodes per layer). `scratch` holds the grid
+/// positions (at least 3 × the chunk's nodes, reused across calls).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn recursion_chunk_body(
+    nodes: &Nodes,
+    lim: &Limits,
+    s: &StepData,
+    next: &[f64],
+    start: usize,
+    out: &mut Outputs,
+    g: usize,
+    layers: usize,
+    scratch: &mut [f64],
+) {
+    let m = out.cost0.len();
+    let (pos_off, rest) = scratch.split_at_mut(m);
+    let (pos_on, rest) = rest.split_at_mut(m);
+    let pos_start = &mut rest[..m];
+    positions(nodes, lim, s.p_off, s.off_ok, true, start, pos_off);
+    positions(nodes, lim, s.p_on, s.on_ok, false, start, pos_on);
+    if layers == 2 {
+        positions(nodes, lim, s.p_start, s.start_ok, false, start, pos_start);
+    }
+    let pos = Positions { off: pos_off, on: pos_on, start: pos_start };
+    costs(s, next, start, &pos, out, g, layers, 0);
+}
+
+/// The grid positions of one chunk's nodes per control.
+struct Positions<'a> {
+    off: &'a [f64],
+    on: &'a [f64],
+    start: &'a [f64],
+}
+
+/// The minimum over ζ (3.85) for the chunk's nodes `from..` (scalar): J_k of layer 0 into
+/// `out`'s layer 0, of layer 1 into its layer 1.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn costs(
+    s: &StepData,
+    next: &[f64],
+    start: usize,
+    pos: &Positions,
+    out: &mut Outputs,
+    g: usize,
+    layers: usize,
+    from: usize,
+) {
+    let m = out.cost0.len();
+    let next_off = &next[0..g];
+    let next_on = &next[(layers - 1) * g..layers * g];
+    if layers == 1 {
+        for c in from..m {
+            let i = start + c;
+            let c_off = cost_at(next_off, pos.off[c], i, s.phi);
+            let c_on = s.fuel_on + cost_at(next_on, pos.on[c], i, s.phi);
+            let j = c_off.min(c_on);
+            (out.cost0[c], out.j0[c]) = (j, j as f32);
+        }
+    } else {
+        for c in from..m {
+            let i = start + c;
+            let c_off = cost_at(next_off, pos.off[c], i, s.phi);
+            let c_on = s.fuel_on + cost_at(next_on, pos.on[c], i, s.phi);
+            // Layer 0: the ICE was off, "on" is a start; layer 1: it was running.
+            let c_start = s.fuel_start + cost_at(next_on, pos.start[c], i, s.phi);
+            let (j0, j1) = (c_off.min(c_start + s.pen), c_off.min(c_on));
+            (out.cost0[c], out.j0[c]) = (j0, j0 as f32);
+            (out.cost1[c], out.j1[c]) = (j1, j1 as f32);
+        }
+    }
+}
+
+/// [`recursion_chunk_body`] for AVX2: the grid positions by the same (auto-vectorised)
+/// loop, the interpolation of J_{k+1} and the minimum over ζ four nodes at a time with
+/// gathers ([`costs_avx2`]), the remainder by [`costs`]. No FMA: every operation rounds as
+/// in the scalar code, so the result is the same bit for bit.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn recursion_chunk_avx2(
+    nodes: &Nodes,
+    lim: &Limits,
+    s: &StepData,
+    next: &[f64],
+    start: usize,
+    out: &mut Outputs,
+    g: usize,
+    layers: usize,
+    scratch: &mut [f64],
+) {
+    let m = out.cost0.len();
+    let (pos_off, rest) = scratch.split_at_mut(m);
+    let (pos_on, rest) = rest.split_at_mut(m);
+    let pos_start = &mut rest[..m];
+    positions(nodes, lim, s.p_off, s.off_ok, true, start, pos_off);
+    positions(nodes, lim, s.p_on, s.on_ok, false, start, pos_on);
+    if layers == 2 {
+        positions(nodes, lim, s.p_start, s.start_ok, false, start, pos_start);
+    }
+    let pos = Positions { off: pos_off, on: pos_on, start: pos_start };
+    let done = costs_avx2(s, next, start, &pos, out, g, layers);
+    costs(s, next, start, &pos, out, g, layers, done);
+}
+
+/// [`cost_at`] for four consecutive nodes `i..i + 4` with AVX2: the same operations in the
+/// same order (truncation to i32, clamp, min, one multiply and two additions), the two
+/// neighbours of each position by gathers. The index is clamped to [0, g − 2] whatever the
+/// position, so the gathers stay inside `row`.
+///
+/// # Safety
+/// AVX2; `row.len() ≥ 2`; `i + 4 ≤ row.len()`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn cost_at_x4(
+    row: &[f64],
+    pos: std::arch::x86_64::__m256d,
+    i: usize,
+    phi: std::arch::x86_64::__m256d,
+) -> std::arch::x86_64::__m256d {
+    use std::arch::x86_64::*;
+    let zero = _mm256_setzero_pd();
+    let last = _mm_set1_epi32((row.len() - 2) as i32);
+    let j = _mm_min_epi32(_mm_max_epi32(_mm256_cvttpd_epi32(_mm256_max_pd(pos, zero)), _mm_setzero_si128()), last);
+    let f = _mm256_min_pd(_mm256_sub_pd(pos, _mm256_cvtepi32_pd(j)), _mm256_set1_pd(1.0));
+    // The next SOC moves by about the same amount at neighbouring nodes, so the four
+    // indices are mostly consecutive: then two plain loads give the same values as the
+    // gathers.
+    let j0 = _mm_cvtsi128_si32(j);
+    let consecutive =
+        _mm_movemask_epi8(_mm_cmpeq_epi32(j, _mm_add_epi32(_mm_set1_epi32(j0), _mm_setr_epi32(0, 1, 2, 3))));
+    let (a, b) = if consecutive == 0xffff && (j0 as usize) + 5 <= row.len() {
+        let p = row.as_ptr().add(j0 as usize);
+        (_mm256_loadu_pd(p), _mm256_loadu_pd(p.add(1)))
+    } else {
+        (_mm256_i32gather_pd::<8>(row.as_ptr(), j), _mm256_i32gather_pd::<8>(row.as_ptr().add(1), j))
+    };
+    let v = _mm256_add_pd(a, _mm256_mul_pd(f, _mm256_sub_pd(b, a)));
+    let hold = _mm256_add_pd(phi, _mm256_loadu_pd(row.as_ptr().add(i)));
+    let feasible = _mm256_cmp_pd::<_CMP_GE_OQ>(pos, zero);
+    _mm256_blendv_pd(hold, v, feasible)
+}
+
+/// [`costs`] four nodes at a time with AVX2 for the chunk's first ⌊m/4⌋·4 nodes; returns
+/// how many it did.
+///
+/// # Safety
+/// AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn costs_avx2(
+    s: &StepData,
+    next: &[f64],
+    start: usize,
+    pos: &Positions,
+    out: &mut Outputs,
+    g: usize,
+    layers: usize,
+) -> usize {
+    use std::arch::x86_64::*;
+    let m = out.cost0.len();
+    let done = m - m % 4;
+    let next_off = &next[0..g];
+    let next_on = &next[(layers - 1) * g..layers * g];
+    let fits = |v: &[f64]| v.len() >= m;
+    if !(start + m <= g
+        && g >= 2
+        && fits(pos.off)
+        && fits(pos.on)
+        && out.j0.len() >= m
+        && (layers == 1 || fits(pos.start) && fits(out.cost1) && out.j1.len() >= m))
+    {
+        return 0;
+    }
+    let phi = _mm256_set1_pd(s.phi);
+    let fuel_on = _mm256_set1_pd(s.fuel_on);
+    let fuel_start = _mm256_set1_pd(s.fuel_start);
+    let pen = _mm256_set1_pd(s.pen);
+    // Rust's f64::min returns the other operand only for NaN, which never occurs here; for
+    // equal operands both forms give the same number.
+    for c in (0..done).step_by(4) {
+        let i = start + c;
+        let c_off = cost_at_x4(next_off, _mm256_loadu_pd(pos.off.as_ptr().add(c)), i, phi);
+        let c_on = _mm256_add_pd(fuel_on, cost_at_x4(next_on, _mm256_loadu_pd(pos.on.as_ptr().add(c)), i, phi));
+        if layers == 1 {
+            let j = _mm256_min_pd(c_off, c_on);
+            _mm256_storeu_pd(out.cost0.as_mut_ptr().add(c), j);
+            _mm_storeu_ps(out.j0.as_mut_ptr().add(c), _mm256_cvtpd_ps(j));
+        } else {
+            let c_start =
+                _mm256_add_pd(fuel_start, cost_at_x4(next_on, _mm256_loadu_pd(pos.start.as_ptr().add(c)), i, phi));
+            let j0 = _mm256_min_pd(c_off, _mm256_add_pd(c_start, pen));
+            let j1 = _mm256_min_pd(c_off, c_on);
+            _mm256_storeu_pd(out.cost0.as_mut_ptr().add(c), j0);
+            _mm256_storeu_pd(out.cost1.as_mut_ptr().add(c), j1);
+            _mm_storeu_ps(out.j0.as_mut_ptr().add(c), _mm256_cvtpd_ps(j0));
+            _mm_storeu_ps(out.j1.as_mut_ptr().add(c), _mm256_cvtpd_ps(j1));
+        }
+    }
+    done
+}
+
+/// [`recursion_chunk_body`] with the widest vector unit the CPU has.
 #[allow(clippy::too_many_arguments)]
 fn recursion_chunk(
     nodes: &Nodes,
@@ -248,38 +481,102 @@ fn recursion_chunk(
     s: &StepData,
     next: &[f64],
     start: usize,
-    out0: &mut [f64],
-    out1: &mut [f64],
+    out: &mut Outputs,
     g: usize,
     layers: usize,
     scratch: &mut [f64],
 ) {
-    let m = out0.len();
-    let (pos_off, rest) = scratch.split_at_mut(m);
-    let (pos_on, rest) = rest.split_at_mut(m);
-    let pos_start = &mut rest[..m];
-    positions(nodes, lim, s.p_off, s.off_ok, true, start, pos_off);
-    positions(nodes, lim, s.p_on, s.on_ok, false, start, pos_on);
-    let next_off = &next[0..g];
-    let next_on = &next[(layers - 1) * g..layers * g];
-    if layers == 1 {
-        for (c, o) in out0.iter_mut().enumerate() {
-            let i = start + c;
-            let c_off = cost_at(next_off, pos_off[c], i, s.phi);
-            let c_on = s.fuel_on + cost_at(next_on, pos_on[c], i, s.phi);
-            *o = c_off.min(c_on);
+    #[cfg(target_arch = "x86_64")]
+    if lim.vector && std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked on the line above).
+        return unsafe { recursion_chunk_avx2(nodes, lim, s, next, start, out, g, layers, scratch) };
+    }
+    recursion_chunk_body(nodes, lim, s, next, start, out, g, layers, scratch)
+}
+
+/// Where one part of a step's recursion writes J_k: the f64 values the next step reads
+/// (`cost0`, `cost1`) and the stored f32 rows (`j0`, `j1`), per layer; layer 1's are empty
+/// with one layer.
+struct Outputs<'a> {
+    cost0: &'a mut [f64],
+    cost1: &'a mut [f64],
+    j0: &'a mut [f32],
+    j1: &'a mut [f32],
+}
+
+/// The recursion (3.85) of one step for the nodes `start..start + out.cost0.len()`, in
+/// chunks of [`CHUNK`] nodes ([`recursion_chunk`]); `scratch` holds one chunk's grid
+/// positions (3 × min(CHUNK, nodes)).
+#[allow(clippy::too_many_arguments)]
+fn recursion_part(
+    nodes: &Nodes,
+    lim: &Limits,
+    s: &StepData,
+    next: &[f64],
+    start: usize,
+    out: Outputs,
+    g: usize,
+    layers: usize,
+    scratch: &mut [f64],
+) {
+    let m = out.cost0.len();
+    let mut a = 0;
+    while a < m {
+        let b = (a + CHUNK).min(m);
+        let mut chunk = Outputs {
+            cost0: &mut out.cost0[a..b],
+            cost1: if layers == 2 { &mut out.cost1[a..b] } else { &mut [] },
+            j0: &mut out.j0[a..b],
+            j1: if layers == 2 { &mut out.j1[a..b] } else { &mut [] },
+        };
+        recursion_chunk(nodes, lim, s, next, start + a, &mut chunk, g, layers, scratch);
+        a = b;
+    }
+}
+
+/// Steps per block of the serial/parallel choice of the recursion.
+const PROBE_BLOCK: usize = 64;
+
+/// Blocks between two probes (the first two blocks of each period are the probe).
+const PROBE_PERIOD: usize = 16;
+
+/// Chooses per block of [`PROBE_BLOCK`] steps whether the recursion runs serially or on the
+/// thread pool: every [`PROBE_PERIOD`] blocks one block runs serially and one in parallel,
+/// timed, and the faster way runs the blocks up to the next probe. On a machine whose cores
+/// are busy with other work, waiting for a delayed thread at every step costs more than the
+/// second thread saves. Both ways give the same numbers, so the choice (which depends on the
+/// machine's load) does not change the result.
+struct ModeProbe {
+    enabled: bool,
+    /// Wall time of the last serial and parallel probe block.
+    times: [Duration; 2],
+    block_start: Instant,
+    current: bool,
+}
+
+impl ModeProbe {
+    fn new(enabled: bool) -> Self {
+        ModeProbe { enabled, times: [Duration::ZERO; 2], block_start: Instant::now(), current: false }
+    }
+
+    /// Whether the `i`-th step of the recursion (in the order computed) runs in parallel.
+    fn parallel(&mut self, i: usize) -> bool {
+        if !self.enabled {
+            return false;
         }
-    } else {
-        positions(nodes, lim, s.p_start, s.start_ok, false, start, pos_start);
-        for c in 0..m {
-            let i = start + c;
-            let c_off = cost_at(next_off, pos_off[c], i, s.phi);
-            let c_on = s.fuel_on + cost_at(next_on, pos_on[c], i, s.phi);
-            // Layer 0: the ICE was off, "on" is a start; layer 1: it was running.
-            let c_start = s.fuel_start + cost_at(next_on, pos_start[c], i, s.phi);
-            out0[c] = c_off.min(c_start + s.pen);
-            out1[c] = c_off.min(c_on);
+        if i % PROBE_BLOCK == 0 {
+            let block = i / PROBE_BLOCK;
+            if block > 0 && (block - 1) % PROBE_PERIOD < 2 {
+                self.times[(block - 1) % PROBE_PERIOD] = self.block_start.elapsed();
+            }
+            self.block_start = Instant::now();
+            self.current = match block % PROBE_PERIOD {
+                0 => false,
+                1 => true,
+                _ => self.times[1] < self.times[0],
+            };
         }
+        self.current
     }
 }
 
@@ -304,6 +601,8 @@ pub struct DpSolver {
     /// SOC grid of the last backward recursion: first node and 1 / spacing.
     x0: f64,
     inv_dx: f64,
+    /// The recursion may use the CPU's vector extensions (AVX2); false only in tests.
+    vector: bool,
 }
 
 impl DpSolver {
@@ -345,12 +644,24 @@ impl DpSolver {
             solved_penalty: None,
             x0: 0.0,
             inv_dx: 1.0,
+            vector: true,
         })
     }
 
     /// Steps of the problem this workspace holds.
     pub fn steps(&self) -> usize {
         self.steps
+    }
+
+    /// The stored cost-to-go J_k on the grid nodes (f32, `grid` values from SOC_min to
+    /// SOC_max) of step `k` (0..=steps), for the ICE off (`ice_was_on` false) or on in the
+    /// step before (with one layer both are the same row); `None` before
+    /// [`Self::backward`] or for `k` out of range.
+    pub fn cost_to_go(&self, k: usize, ice_was_on: bool) -> Option<&[f32]> {
+        self.solved_penalty?;
+        let l = usize::from(ice_was_on && self.layers == 2);
+        let base = (k.checked_mul(self.layers)? + l) * self.grid;
+        self.j.get(base..base + self.grid)
     }
 
     /// Solves the problem of `options` over `profile` (whose length must be this
@@ -429,9 +740,22 @@ impl DpSolver {
             i_hi: model.i_discharge_max,
             x_lo: x0 - 1e-12,
             x_hi: x1 + 1e-12,
+            vector: self.vector,
         };
-        let parallel = g * layers >= PARALLEL_NODES;
+        // Every node is independent given J_{k+1}: the parts give the same numbers whichever
+        // thread computes them, so the result does not depend on the thread count.
+        let threads = if g * layers >= PARALLEL_NODES { rayon::current_num_threads() } else { 1 };
+        let part = if threads > 1 { g.div_ceil(PARTS_PER_THREAD * threads).next_multiple_of(4) } else { g };
+        let part_scratch = 3 * CHUNK.min(part);
+        let serial_scratch = 3 * CHUNK.min(g);
+        let parts = g.div_ceil(part);
+        let scratch_len = (parts * part_scratch).max(serial_scratch);
+        if self.scratch.len() < scratch_len {
+            self.scratch.resize(scratch_len, 0.0);
+        }
+        let mut mode = ModeProbe::new(parts > 1);
         for k in (0..n).rev() {
+            let parallel = mode.parallel(n - 1 - k);
             let s = &profile.steps[k];
             let power_ok = |p: f64| p <= model.p_discharge_max && p >= model.p_charge_max - 1e-6;
             let step = StepData {
@@ -448,36 +772,36 @@ impl DpSolver {
             };
             let next = &self.next[..];
             let (cur0, cur1) = self.cur.split_at_mut(g);
-            // Every node is independent given J_{k+1}: the chunks give the same numbers
-            // whichever thread computes them, so the result does not depend on the
-            // thread count.
-            if parallel {
+            let base = k * layers * g;
+            let (j0, j1) = self.j[base..base + layers * g].split_at_mut(g);
+            let task = |p: usize, out: Outputs, scratch: &mut [f64]| {
+                recursion_part(&nodes, &limits, &step, next, p * part, out, g, layers, scratch)
+            };
+            if !parallel {
+                let out = Outputs { cost0: cur0, cost1: cur1, j0, j1 };
+                recursion_part(&nodes, &limits, &step, next, 0, out, g, layers, &mut self.scratch[..serial_scratch]);
+            } else {
                 use rayon::prelude::*;
-                let scratch = || vec![0.0; 3 * CHUNK];
+                let scratch = self.scratch.par_chunks_mut(part_scratch);
                 if layers == 1 {
-                    cur0.par_chunks_mut(CHUNK).enumerate().for_each_init(scratch, |buf, (c, out)| {
-                        recursion_chunk(&nodes, &limits, &step, next, c * CHUNK, out, &mut [], g, 1, buf);
-                    });
-                } else {
-                    cur0.par_chunks_mut(CHUNK).zip(cur1.par_chunks_mut(CHUNK)).enumerate().for_each_init(
-                        scratch,
-                        |buf, (c, (out0, out1))| {
-                            recursion_chunk(&nodes, &limits, &step, next, c * CHUNK, out0, out1, g, 2, buf)
+                    cur0.par_chunks_mut(part).zip(j0.par_chunks_mut(part)).zip(scratch).enumerate().for_each(
+                        |(p, ((cost0, j0), scratch))| {
+                            task(p, Outputs { cost0, cost1: &mut [], j0, j1: &mut [] }, scratch)
                         },
                     );
-                }
-            } else {
-                for (c, out0) in cur0.chunks_mut(CHUNK).enumerate() {
-                    let start = c * CHUNK;
-                    let out1 = if layers == 2 { &mut cur1[start..start + out0.len()] } else { &mut [][..] };
-                    recursion_chunk(&nodes, &limits, &step, next, start, out0, out1, g, layers, &mut self.scratch);
+                } else {
+                    cur0.par_chunks_mut(part)
+                        .zip(cur1.par_chunks_mut(part))
+                        .zip(j0.par_chunks_mut(part))
+                        .zip(j1.par_chunks_mut(part))
+                        .zip(scratch)
+                        .enumerate()
+                        .for_each(|(p, ((((cost0, cost1), j0), j1), scratch))| {
+                            task(p, Outputs { cost0, cost1, j0, j1 }, scratch)
+                        });
                 }
             }
             std::mem::swap(&mut self.next, &mut self.cur);
-            let base = k * layers * g;
-            for (dst, src) in self.j[base..base + layers * g].iter_mut().zip(&self.next) {
-                *dst = *src as f32;
-            }
         }
         let pen = options.start_penalty;
         self.solved_penalty = Some(pen);
@@ -681,4 +1005,67 @@ fn final_soc_error(model: &QuasistaticModel, profile: &CycleProfile, o: &DpOptio
 /// Solves with a fresh workspace.
 pub fn solve(model: &QuasistaticModel, profile: &CycleProfile, options: &DpOptions) -> Result<PcsPlan, PcsError> {
     DpSolver::new(profile.len(), options.grid, options.layers(model))?.solve(model, profile, options)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::quasistatic::{EcvtOptimal, StyleLine};
+    use hev_cycle::Cycle;
+
+    /// The AVX2 kernel and the portable code give the same cost-to-go bit for bit: grids
+    /// that are not multiples of four (the scalar remainder), below and above the parallel
+    /// threshold, one and two layers, two engine-speed lines.
+    #[test]
+    fn the_vector_kernel_gives_the_portable_cost_to_go_bit_for_bit() {
+        let data = VehicleData::default_data().unwrap();
+        let cycle = Cycle::from_csv_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../cycles/wltc_3b.csv")).unwrap();
+        let mut compared = 0;
+        for (start_time, line) in [(1.0, 0), (0.0, 1), (1.0, 1)] {
+            let mut model = QuasistaticModel::from_data(&data);
+            model.start_time = start_time;
+            let profile = if line == 0 {
+                model.profile(&cycle, 1.0, 0.5, &EcvtOptimal::from_data(&data)).unwrap()
+            } else {
+                model.profile(&cycle, 1.0, 0.5, &StyleLine::from_data(&data)).unwrap()
+            };
+            let profile = profile.truncated(900);
+            for grid in [2, 3, 7, 64, 301, 1027] {
+                let mut options = DpOptions::from_data(&data, 0.6);
+                options.grid = grid;
+                options.soc_final = 0.4;
+                let layers = options.layers(&model);
+                let mut vector = DpSolver::new(profile.len(), grid, layers).unwrap();
+                let mut portable = DpSolver::new(profile.len(), grid, layers).unwrap();
+                portable.vector = false;
+                vector.backward(&model, &profile, &options).unwrap();
+                portable.backward(&model, &profile, &options).unwrap();
+                let bits = |s: &DpSolver| s.j.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&vector), bits(&portable), "grid {grid}, start time {start_time}, line {line}");
+                // Not a trivial table: the cost-to-go varies over the grid.
+                let j0 = vector.cost_to_go(0, false).unwrap();
+                assert!(j0.iter().any(|&x| x != j0[0]), "grid {grid}");
+                compared += 1;
+            }
+        }
+        assert_eq!(compared, 18);
+    }
+
+    /// The probe runs one block serially and one in parallel every period, then the faster
+    /// way; disabled (small grids, one thread) it stays serial.
+    #[test]
+    fn the_mode_probe_times_both_ways_then_keeps_the_faster() {
+        let mut off = ModeProbe::new(false);
+        assert!((0..5 * PROBE_BLOCK).all(|i| !off.parallel(i)));
+        let mut probe = ModeProbe::new(true);
+        assert!((0..PROBE_BLOCK).all(|i| !probe.parallel(i)), "first block serial");
+        assert!((PROBE_BLOCK..2 * PROBE_BLOCK).all(|i| probe.parallel(i)), "second block parallel");
+        // Pretend the serial block took 1 ms and the parallel one (timed at the next block's
+        // start) a second.
+        probe.times[0] = Duration::from_millis(1);
+        probe.block_start = Instant::now().checked_sub(Duration::from_secs(1)).unwrap();
+        let later: Vec<bool> = (2 * PROBE_BLOCK..PROBE_PERIOD * PROBE_BLOCK).map(|i| probe.parallel(i)).collect();
+        assert!(later.iter().all(|&p| !p), "the faster (serial) way runs until the next probe");
+        assert!(!probe.parallel(PROBE_PERIOD * PROBE_BLOCK), "the next probe starts serially");
+    }
 }
