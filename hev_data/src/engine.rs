@@ -8,7 +8,7 @@
 
 use serde::Deserialize;
 
-use crate::tables::{Curve, Map2};
+use crate::tables::{Curve, Grid2, Map2};
 use crate::{DataError, Quantity};
 
 /// 1 g/(kW.h) in kg/J.
@@ -358,10 +358,13 @@ impl Engine {
         let w_hi = self.speed_max.value;
         let t_low = self.bsfc.y[0];
         let p_lo = (w_lo * t_low).min(0.5 * p_rated);
+        // The BSFC map as one block of values: the same numbers as `bsfc_at`, bit for bit
+        // (`Grid2`), for the ~220 000 look-ups of the search.
+        let bsfc = Grid2::new(&self.bsfc);
         let cost = |p: f64, w: f64| {
             let t = p / w;
             if t >= t_low && t <= self.full_load_torque(w) {
-                self.bsfc_at(w, t)
+                bsfc.eval(w, t)
             } else {
                 f64::INFINITY
             }
