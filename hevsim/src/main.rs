@@ -499,6 +499,11 @@ fn common_data_file(settings: &[Setting]) -> Result<Option<PathBuf>, String> {
     Ok((!plant.is_empty()).then(|| PathBuf::from(plant)))
 }
 
+/// Prints a warning of the run (recorded with or without the `hevsim: ` prefix) to stderr.
+fn print_warning(w: &str) {
+    eprintln!("hevsim: warning: {}", w.trim_start_matches("hevsim: "));
+}
+
 fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
     let root = project_root();
     let (mut stimulus, label, cycle_path): (Box<dyn Stimulus>, String, Option<PathBuf>) = match &args.manoeuvre {
@@ -529,20 +534,15 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
     let (run_settings, _data_file) = settings(args, cycle_path.as_deref())?;
     // data.SECTION.KEY settings: the changed data file in the output folder, for both FMUs.
     let (fmu_settings, vehicle_data) = hevsim::case::resolve_data(run_settings, &out.join("hev_data.toml"))?;
-    let mut warnings = Vec::new();
-    for w in hevsim::case::plant_only_warnings(&fmu_settings) {
-        eprintln!("hevsim: warning: {}", w.trim_start_matches("hevsim: "));
-        warnings.push(w);
-    }
+    let mut warnings = hevsim::case::plant_only_warnings(&fmu_settings);
     if args.strategy == 0 && args.style != Style::Auto {
-        let w = format!(
+        warnings.push(format!(
             "hevsim: --style {} is ignored: strategy 0 (the initial layout) has no driving styles; \
              use --strategy 1 (driveability) or 2 (with the PCS)",
             style_name(args.style)
-        );
-        eprintln!("hevsim: warning: {}", w.trim_start_matches("hevsim: "));
-        warnings.push(w);
+        ));
     }
+    warnings.iter().for_each(|w| print_warning(w));
     let config = Config {
         connections,
         step: args.step,
@@ -629,9 +629,7 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
         whole_cycle: (stop - stimulus.duration()).abs() < args.step,
     };
     let summary = hevsim::case::summarise(&totals, facts);
-    for w in summary.warnings.iter().filter(|w| !printed.contains(w)) {
-        eprintln!("hevsim: warning: {}", w.trim_start_matches("hevsim: "));
-    }
+    summary.warnings.iter().filter(|w| !printed.contains(w)).for_each(|w| print_warning(w));
     let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
     let summary_path = out.join("summary.json");
     std::fs::write(&summary_path, json + "\n").map_err(|e| format!("{}: {e}", summary_path.display()))?;
