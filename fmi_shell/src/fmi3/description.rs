@@ -149,11 +149,21 @@ fn write_xml(info: &FmuInfo, token: &str) -> Result<String, quick_xml::Error> {
     Ok(xml)
 }
 
-/// `documentation/index.html` of the FMI 3.0 archive: the FMI 2.0 page, naming 3.0.
+/// `documentation/index.html` of the FMI 3.0 archive: the FMI 2.0 page in 3.0's terms (the
+/// standard, the instantiation token, the functions `fmi3…` and the types `Float64`, `Int32`).
 pub fn documentation(info: &FmuInfo) -> String {
-    crate::description::documentation(info)
+    let mut html = crate::description::documentation(info)
         .replacen("FMI 2.0 co-simulation FMU", "FMI 3.0 co-simulation FMU", 1)
         .replacen(", GUID <code>", ", instantiation token <code>", 1)
+        .replace("<code>fmi2", "<code>fmi3");
+    // The type column of the variable tables (the cell after the value reference).
+    for kind in [Kind::Real, Kind::Integer] {
+        html = html.replace(
+            &format!("</td><td>{}</td><td>", kind.xml_name()),
+            &format!("</td><td>{}</td><td>", type_name(kind)),
+        );
+    }
+    html
 }
 
 #[cfg(test)]
@@ -220,5 +230,8 @@ mod tests {
     fn documentation_names_the_standard() {
         let html = documentation(&INFO);
         assert!(html.contains("FMI 3.0 co-simulation FMU") && html.contains("instantiation token"));
+        assert!(html.contains("<td>Float64</td>") && !html.contains("<td>Real</td>"), "{html}");
+        let info = FmuInfo { documentation_html: "<p>Outputs change in <code>fmi2DoStep</code>.</p>", ..INFO };
+        assert!(documentation(&info).contains("<code>fmi3DoStep</code>"));
     }
 }
