@@ -21,6 +21,7 @@ pub mod ccu;
 pub mod classifier;
 pub mod ecvt;
 pub mod engine_speed;
+pub mod machine;
 pub mod pedal_map;
 pub mod pedal_response;
 pub mod strategy;

@@ -16,7 +16,9 @@
 //! the map's η changes with the torque, the result is then tightened with the exact map
 //! (the same solve the battery window of strategy 0 uses), so the limit is never crossed.
 
-use hev_data::{tables::Curve, ElectricMachine, VehicleData};
+use hev_data::{tables::Curve, VehicleData};
+
+use crate::machine::Machine;
 
 use crate::finite_or;
 use crate::strategy::{electrical_power, torque_within_power};
@@ -60,7 +62,7 @@ pub struct FeedForwardLimits {
 /// The allowed EM torque (3.78) for the request `t_req` at `w_em`, with the EG's electrical
 /// power `p_eg` (> 0 drawn), the auxiliary power `p_aux` and the battery voltage `u_bat`.
 pub fn feed_forward_torque(
-    em: &ElectricMachine,
+    em: &Machine,
     w_em: f64,
     t_req: f64,
     u_bat: f64,
@@ -128,7 +130,7 @@ mod tests {
     #[test]
     fn feed_forward_never_crosses_a_battery_limit() {
         let d = data();
-        let em = &d.traction_machine;
+        let em = &Machine::new(&d.traction_machine);
         let lim = FeedForwardLimits { p_dchg: 78.4e3, p_chg: -49e3, i_dchg: 294.0, i_chg: -145.0 };
         let mut seed = 12345u64;
         let mut rnd = || {

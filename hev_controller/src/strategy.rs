@@ -24,7 +24,9 @@
 //! by the EG efficiency at the line's operating point, filtered, at least `ice_power_min` (0 while braking: the ICE idles), and never less than
 //! what keeps the battery inside its discharge limit.
 
-use hev_data::{ElectricMachine, VehicleData};
+use hev_data::VehicleData;
+
+use crate::machine::Machine;
 use serde::{Deserialize, Serialize};
 
 use crate::braking::Braking;
@@ -157,8 +159,8 @@ pub struct Strategy {
     pub ice: IceMachine,
     pub limits: BatteryLimits,
     pub ecvt: Ecvt,
-    pub em: ElectricMachine,
-    pub eg: ElectricMachine,
+    pub em: Machine,
+    pub eg: Machine,
     pub auxiliary_power: f64,
     /// ω_CL / ω_EM = i_ICE / i_EM: clutch-side speed from the EM speed.
     pub clutch_per_em: f64,
@@ -221,7 +223,7 @@ pub enum InitialRule {
 }
 
 /// Electrical power of a machine [W] (> 0 drawn), as the plant computes it (3.20).
-pub(crate) fn electrical_power(m: &ElectricMachine, omega: f64, torque: f64) -> f64 {
+pub(crate) fn electrical_power(m: &Machine, omega: f64, torque: f64) -> f64 {
     let p = torque * omega;
     let eta = m.efficiency.eval(omega.abs(), torque.abs()).max(0.01);
     if p >= 0.0 {
@@ -236,7 +238,7 @@ pub(crate) fn electrical_power(m: &ElectricMachine, omega: f64, torque: f64) -> 
 /// so the bound is solved for T by a fixed-point iteration on the efficiency,
 /// T = P·η(ω, T)/ω (motoring) or P/(ω·η(ω, T)) (generating), which converges in a few steps
 /// because η changes slowly with T; a last proportional correction keeps the result inside.
-pub(crate) fn torque_within_power(m: &ElectricMachine, omega: f64, wanted: f64, p_min: f64, p_max: f64) -> f64 {
+pub(crate) fn torque_within_power(m: &Machine, omega: f64, wanted: f64, p_min: f64, p_max: f64) -> f64 {
     let p = electrical_power(m, omega, wanted);
     let bound = if p > p_max {
         p_max
@@ -307,8 +309,8 @@ impl Strategy {
             ice,
             limits: BatteryLimits::from_data(data),
             ecvt: Ecvt::from_data(data),
-            em: data.traction_machine.clone(),
-            eg: data.generator_machine.clone(),
+            em: Machine::new(&data.traction_machine),
+            eg: Machine::new(&data.generator_machine),
             auxiliary_power: data.vehicle.auxiliary_power.value,
             clutch_per_em: d.ice_ratio.value / d.em_ratio.value,
             soc_max: data.battery.soc_max.value,
