@@ -412,4 +412,19 @@ mod tests {
         assert!(html.contains("<th>a</th>") && html.contains("<td><code>x</code></td>"));
         assert!(html.contains("<img src=\"figures/f.svg\""));
     }
+
+    #[test]
+    fn html_escapes_text_and_keeps_the_document() {
+        let html =
+            markdown_to_html("SOC < 0.3 & **fast** `a<b` in `runs/<run>/` or runs/<run>/ \\| x\n\n<div>raw</div>\n");
+        assert!(html.starts_with("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>HEV study</title>"));
+        assert!(html.contains("border-collapse:collapse") && html.ends_with("</body></html>\n"));
+        assert!(html.contains("<p>SOC &lt; 0.3 &amp; <strong>fast</strong> <code>a&lt;b</code>"));
+        assert!(html.contains("<code>runs/&lt;run&gt;/</code> or runs/&lt;run&gt;/ | x</p>"));
+        // Raw HTML is shown as text, as the hand-written converter did: no tag reaches the page.
+        assert!(html.contains("&lt;div&gt;raw&lt;/div&gt;") && !html.contains("<div>"));
+        // A '|' escaped in a table cell (as `cell` writes it) stays inside the cell.
+        let table = markdown_to_html("| a | b |\n|---|---|\n| x \\| y | z |\n");
+        assert!(table.contains("<td>x | y</td><td>z</td>") || table.contains("<td>x | y</td>\n<td>z</td>"), "{table}");
+    }
 }

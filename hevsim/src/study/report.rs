@@ -211,84 +211,26 @@ pub(super) fn report_markdown(report: &StudyReport, results: &[RunResult], optio
     md
 }
 
-/// A minimal Markdown → HTML rendering of the report (headings, paragraphs, tables,
-/// images, bold and code spans), so it opens in a browser without tools.
+/// The head of `report.html`: UTF-8, the title and the style sheet of the tables and figures.
+const HTML_HEAD: &str = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>HEV study</title><style>\
+     body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.4}\
+     table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #aaa;padding:2px 6px;vertical-align:top}\
+     img{max-width:100%}</style></head><body>\n";
+
+/// The report's Markdown as a complete HTML document (CommonMark with GitHub tables, by
+/// `pulldown-cmark`), so it opens in a browser without tools. Raw HTML in the Markdown is
+/// shown as text, not passed through: the report is generated text, and `<run>` in it is a
+/// word, not a tag.
 pub fn markdown_to_html(md: &str) -> String {
-    fn inline(s: &str) -> String {
-        let e = crate::plot::escape(s);
-        let mut out = String::new();
-        let mut bold = false;
-        let mut code = false;
-        let mut rest = e.as_str();
-        while !rest.is_empty() {
-            if let Some(r) = rest.strip_prefix("**") {
-                out.push_str(if bold { "</b>" } else { "<b>" });
-                bold = !bold;
-                rest = r;
-            } else if let Some(r) = rest.strip_prefix('`') {
-                out.push_str(if code { "</code>" } else { "<code>" });
-                code = !code;
-                rest = r;
-            } else {
-                let c = rest.chars().next().unwrap_or(' ');
-                out.push(c);
-                rest = &rest[c.len_utf8()..];
-            }
-        }
-        out
-    }
-    let mut html = String::from(
-        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>HEV study</title><style>\
-         body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.4}\
-         table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #aaa;padding:2px 6px;vertical-align:top}\
-         img{max-width:100%}</style></head><body>\n",
-    );
-    let mut in_table = false;
-    for line in md.lines() {
-        let t = line.trim();
-        if t.starts_with('|') {
-            let cells: Vec<String> =
-                t.trim_matches('|').split(" | ").map(|c| inline(c.trim()).replace("\\|", "|")).collect();
-            if cells.iter().all(|c| c.chars().all(|ch| ch == '-')) {
-                continue;
-            }
-            if !in_table {
-                html.push_str("<table>\n<tr>");
-                html.extend(cells.iter().map(|c| format!("<th>{c}</th>")));
-                html.push_str("</tr>\n");
-                in_table = true;
-            } else {
-                html.push_str("<tr>");
-                html.extend(cells.iter().map(|c| format!("<td>{c}</td>")));
-                html.push_str("</tr>\n");
-            }
-            continue;
-        }
-        if in_table {
-            html.push_str("</table>\n");
-            in_table = false;
-        }
-        if t.is_empty() {
-            continue;
-        }
-        if let Some(h) = t.strip_prefix("## ") {
-            html.push_str(&format!("<h2>{}</h2>\n", inline(h)));
-        } else if let Some(h) = t.strip_prefix("# ") {
-            html.push_str(&format!("<h1>{}</h1>\n", inline(h)));
-        } else if let (Some(start), true) = (t.strip_prefix("!["), t.ends_with(')')) {
-            let (alt, src) = start.split_once("](").unwrap_or(("", ""));
-            html.push_str(&format!(
-                "<p><img src=\"{}\" alt=\"{}\"></p>\n",
-                crate::plot::escape(src.trim_end_matches(')')),
-                crate::plot::escape(alt)
-            ));
-        } else {
-            html.push_str(&format!("<p>{}</p>\n", inline(t)));
-        }
-    }
-    if in_table {
-        html.push_str("</table>\n");
-    }
+    use pulldown_cmark::{Event, Options, Parser, Tag, TagEnd};
+    let events = Parser::new_ext(md, Options::ENABLE_TABLES).map(|event| match event {
+        Event::Html(s) | Event::InlineHtml(s) => Event::Text(s),
+        Event::Start(Tag::HtmlBlock) => Event::Start(Tag::Paragraph),
+        Event::End(TagEnd::HtmlBlock) => Event::End(TagEnd::Paragraph),
+        e => e,
+    });
+    let mut html = String::from(HTML_HEAD);
+    pulldown_cmark::html::push_html(&mut html, events);
     html.push_str("</body></html>\n");
     html
 }
