@@ -16,6 +16,35 @@ fn header_text() -> String {
     COLUMNS.join(",")
 }
 
+/// The `csv` crate's reader configured for the cycle format: it splits lines into fields
+/// exactly as `line.split(',')` on `text.split('\n')` did before the crate was used.
+fn reader(text: &str) -> ::csv::Reader<&[u8]> {
+    ::csv::ReaderBuilder::new()
+        // The header is checked by `check_header`, with this crate's messages.
+        .has_headers(false)
+        // Rows of any length: the field-count errors (MissingColumn, ExtraField) stay ours.
+        .flexible(true)
+        // The format has no quoting: `"1.0"` is not a number and every ',' separates fields.
+        .quoting(false)
+        // Only '\n' ends a line (a '\r' before it is trimmed with the last field); the
+        // crate's default would also end a line at a lone '\r'.
+        .terminator(::csv::Terminator::Any(b'\n'))
+        // No `comment(Some(b'#'))`: a comment may be indented and the leading comments are
+        // kept (`Cycle::comments`), so comments are recognised in `parse`. No `trim`: the crate
+        // trims ASCII whitespace only, the fields are trimmed with `str::trim` as before.
+        .from_reader(text.as_bytes())
+}
+
+/// The 1-based line `record` begins on. The crate's record position is where it began
+/// reading, before the empty lines it skipped (with `Terminator::Any(b'\n')` an empty line is
+/// one '\n'), so these are counted on.
+fn record_line(text: &str, record: &::csv::StringRecord) -> Option<usize> {
+    let start = record.position()?;
+    let skipped =
+        text.as_bytes().get(usize::try_from(start.byte()).ok()?..)?.iter().take_while(|&&b| b == b'\n').count();
+    Some(usize::try_from(start.line()).ok()? + skipped)
+}
+
 pub(crate) fn parse(text: &str, origin: &str) -> Result<Parsed, CycleError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let error = |line: usize, kind: CycleErrorKind, message: String| CycleError::new(origin, Some(line), kind, message);
@@ -29,46 +58,58 @@ pub(crate) fn parse(text: &str, origin: &str) -> Result<Parsed, CycleError> {
     let mut header_fields: Option<usize> = None;
     let mut last_line = 0;
     let mut previous_time = None;
-    let mut fields: Vec<&str> = Vec::with_capacity(8);
+    let mut reader = reader(text);
+    let mut record = ::csv::StringRecord::new();
 
-    for (index, raw) in text.split('\n').enumerate() {
-        let number = index + 1;
-        let line = raw.strip_suffix('\r').unwrap_or(raw);
-        let trimmed = line.trim();
-        if trimmed.is_empty() {
+    loop {
+        match reader.read_record(&mut record) {
+            Ok(true) => {}
+            Ok(false) => break,
+            // Not reachable from a `&str` without quoting (no I/O, valid UTF-8); kept an error.
+            Err(e) => {
+                let line = e.position().map_or(last_line + 1, |p| p.line() as usize);
+                return Err(error(line, CycleErrorKind::Io, format!("cannot read the text: {e}")));
+            }
+        }
+        let number = record_line(text, &record).unwrap_or(last_line + 1);
+        let first = record.get(0).unwrap_or_default();
+        // The crate skips empty lines; a line of spaces is one blank field.
+        if record.len() == 1 && first.trim().is_empty() {
             continue;
         }
         last_line = number;
-        if let Some(comment) = trimmed.strip_prefix('#') {
+        if first.trim_start().starts_with('#') {
             if header_fields.is_none() {
-                parsed.comments.push(comment.to_owned());
+                // The line as it was (no quoting: the fields joined by ',' are the line).
+                let line = record.iter().collect::<Vec<_>>().join(",");
+                parsed.comments.push(line.trim().strip_prefix('#').unwrap_or_default().to_owned());
             }
             continue;
         }
-        fields.clear();
-        fields.extend(trimmed.split(',').map(str::trim));
+        let fields = record.len();
 
         let Some(expected) = header_fields else {
-            header_fields = Some(check_header(&fields).map_err(|(kind, message)| error(number, kind, message))?);
+            let names: Vec<&str> = record.iter().map(str::trim).collect();
+            header_fields = Some(check_header(&names).map_err(|(kind, message)| error(number, kind, message))?);
             continue;
         };
-        if fields.len() < expected {
-            let missing = COLUMNS.get(fields.len()).map_or_else(String::new, |c| format!(": no value for `{c}`"));
+        if fields < expected {
+            let missing = COLUMNS.get(fields).map_or_else(String::new, |c| format!(": no value for `{c}`"));
             return Err(error(
                 number,
                 CycleErrorKind::MissingColumn,
-                format!("{} field(s), the header names {expected}{missing}", fields.len()),
+                format!("{fields} field(s), the header names {expected}{missing}"),
             ));
         }
-        if fields.len() > expected {
+        if fields > expected {
             return Err(error(
                 number,
                 CycleErrorKind::ExtraField,
-                format!("{} fields, the header names only {expected}", fields.len()),
+                format!("{fields} fields, the header names only {expected}"),
             ));
         }
         let mut values = [0.0; 4];
-        for ((value, field), column) in values.iter_mut().zip(&fields).zip(COLUMNS) {
+        for ((value, field), column) in values.iter_mut().zip(record.iter().map(str::trim)).zip(COLUMNS) {
             *value = field.parse::<f64>().map_err(|_| {
                 let message = if field.is_empty() {
                     format!("empty value in column `{column}`")
