@@ -29,6 +29,7 @@ fn reader(text: &str) -> ::csv::Reader<&[u8]> {
         // Only '\n' ends a line (a '\r' before it is trimmed with the last field); the
         // crate's default would also end a line at a lone '\r'.
         .terminator(::csv::Terminator::Any(b'\n'))
+        // The crate skips a leading UTF-8 byte-order mark, as the format says (once, as before).
         // No `comment(Some(b'#'))`: a comment may be indented and the leading comments are
         // kept (`Cycle::comments`), so comments are recognised in `parse`. No `trim`: the crate
         // trims ASCII whitespace only, the fields are trimmed with `str::trim` as before.
@@ -36,17 +37,19 @@ fn reader(text: &str) -> ::csv::Reader<&[u8]> {
 }
 
 /// The 1-based line `record` begins on. The crate's record position is where it began
-/// reading, before the empty lines it skipped (with `Terminator::Any(b'\n')` an empty line is
-/// one '\n'), so these are counted on.
+/// reading, before the byte-order mark and the empty lines it skipped (with
+/// `Terminator::Any(b'\n')` an empty line is one '\n'), so these are counted on.
 fn record_line(text: &str, record: &::csv::StringRecord) -> Option<usize> {
     let start = record.position()?;
-    let skipped =
-        text.as_bytes().get(usize::try_from(start.byte()).ok()?..)?.iter().take_while(|&&b| b == b'\n').count();
+    let byte = usize::try_from(start.byte()).ok()?;
+    let rest = text.as_bytes().get(byte..)?;
+    // Before the first record the crate also skips a UTF-8 byte-order mark.
+    let rest = if byte == 0 { rest.strip_prefix(b"\xef\xbb\xbf").unwrap_or(rest) } else { rest };
+    let skipped = rest.iter().take_while(|&&b| b == b'\n').count();
     Some(usize::try_from(start.line()).ok()? + skipped)
 }
 
 pub(crate) fn parse(text: &str, origin: &str) -> Result<Parsed, CycleError> {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let error = |line: usize, kind: CycleErrorKind, message: String| CycleError::new(origin, Some(line), kind, message);
     let mut parsed = Parsed {
         comments: Vec::new(),
