@@ -23,35 +23,94 @@ pub fn read_column(path: &Path, column: &str) -> Result<TimeSeries, ComfortError
     parse_column(&text, column, &path.display().to_string())
 }
 
+/// The `csv` crate's reader for these files: it splits lines and fields exactly as
+/// `text.lines()` and `line.split(',')` did before the crate was used.
+fn reader(text: &str) -> ::csv::Reader<&[u8]> {
+    ::csv::ReaderBuilder::new()
+        // The header is found and checked in `parse_column` (it may follow comments).
+        .has_headers(false)
+        // Rows of any length: the field-count error stays `ComfortError::FieldCount`.
+        .flexible(true)
+        // No quoting, as before: a ',' always separates; quotes around header names are
+        // stripped in `parse_column`, a quoted value is not a number.
+        .quoting(false)
+        // Only '\n' ends a line (a '\r' before it is trimmed with the last field).
+        .terminator(::csv::Terminator::Any(b'\n'))
+        // The crate skips a leading UTF-8 byte-order mark (before it did, the time column of
+        // such a file was named "\u{feff}time").
+        // No `comment(Some(b'#'))`: an indented '#' line is a comment too, recognised in
+        // `parse_column`. No `trim`: fields are trimmed with `str::trim` (not only ASCII).
+        .from_reader(text.as_bytes())
+}
+
+/// The 1-based line `record` begins on. The crate's record position is where it began
+/// reading, before the byte-order mark and the empty lines it skipped (each one '\n'), so
+/// these are counted on.
+fn record_line(text: &str, record: &::csv::StringRecord) -> Option<usize> {
+    let start = record.position()?;
+    let byte = usize::try_from(start.byte()).ok()?;
+    let rest = text.as_bytes().get(byte..)?;
+    // Before the first record the crate also skips a UTF-8 byte-order mark.
+    let rest = if byte == 0 { rest.strip_prefix(b"\xef\xbb\xbf").unwrap_or(rest) } else { rest };
+    let skipped = rest.iter().take_while(|&&b| b == b'\n').count();
+    Some(usize::try_from(start.line()).ok()? + skipped)
+}
+
+/// The next record that is neither blank nor a comment (first non-blank character '#'), with
+/// its line; `None` at the end of the text.
+fn next_row(
+    text: &str,
+    reader: &mut ::csv::Reader<&[u8]>,
+    record: &mut ::csv::StringRecord,
+    source: &str,
+) -> Result<Option<usize>, ComfortError> {
+    loop {
+        // An error is not reachable from a `&str` without quoting (no I/O, valid UTF-8).
+        let more = reader
+            .read_record(record)
+            .map_err(|e| ComfortError::Read { path: source.to_string(), message: e.to_string() })?;
+        if !more {
+            return Ok(None);
+        }
+        let first = record.get(0).unwrap_or_default();
+        // The crate skips empty lines; a line of spaces is one blank field.
+        if (record.len() == 1 && first.trim().is_empty()) || first.trim_start().starts_with('#') {
+            continue;
+        }
+        return Ok(Some(record_line(text, record).unwrap_or(0)));
+    }
+}
+
 /// Parse column `column` from CSV `text`; `source` names the input in error messages.
 pub fn parse_column(text: &str, column: &str, source: &str) -> Result<TimeSeries, ComfortError> {
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (hline, header) = lines.next().ok_or_else(|| ComfortError::NoHeader { input: source.to_string() })?;
-    let names: Vec<&str> = header.split(',').map(|s| s.trim().trim_matches('"')).collect();
+    let mut reader = reader(text);
+    let mut record = ::csv::StringRecord::new();
+    let hline = next_row(text, &mut reader, &mut record, source)?
+        .ok_or_else(|| ComfortError::NoHeader { input: source.to_string() })?;
+    let names: Vec<String> = record.iter().map(|s| s.trim().trim_matches('"').to_owned()).collect();
     let col = names.iter().position(|n| *n == column).ok_or_else(|| ComfortError::NoColumn {
-        at: format!("{source}:{}", hline + 1),
+        at: format!("{source}:{hline}"),
         column: column.to_string(),
         columns: names.join(", "),
     })?;
     if col == 0 {
-        return Err(ComfortError::TimeColumn { at: format!("{source}:{}", hline + 1), column: column.to_string() });
+        return Err(ComfortError::TimeColumn { at: format!("{source}:{hline}"), column: column.to_string() });
     }
     let (mut t, mut x) = (Vec::new(), Vec::new());
-    for (i, line) in lines {
-        let ln = i + 1;
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() != names.len() {
+    while let Some(ln) = next_row(text, &mut reader, &mut record, source)? {
+        if record.len() != names.len() {
             return Err(ComfortError::FieldCount {
                 at: format!("{source}:{ln}"),
-                fields: fields.len(),
+                fields: record.len(),
                 header: names.len(),
             });
         }
         let num = |k: usize| {
-            fields[k].parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| ComfortError::NotANumber {
+            let field = record.get(k).unwrap_or_default().trim();
+            field.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| ComfortError::NotANumber {
                 at: format!("{source}:{ln}"),
-                value: fields[k].to_string(),
-                column: names[k].to_string(),
+                value: field.to_string(),
+                column: names[k].clone(),
             })
         };
         let (tv, xv) = (num(0)?, num(col)?);
