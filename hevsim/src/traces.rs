@@ -5,6 +5,36 @@ use std::path::{Path, PathBuf};
 
 use crate::plot::{Figure, Panel, Series};
 
+/// The `csv` crate's reader for `results.csv`: it splits lines and fields exactly as
+/// `text.lines()` and `line.split(',')` did before the crate was used.
+fn reader(text: &str) -> csv::Reader<&[u8]> {
+    csv::ReaderBuilder::new()
+        // The first line is the header, read as a record (names trimmed here).
+        .has_headers(false)
+        // Rows of any length: the field-count error stays ours, with the line.
+        .flexible(true)
+        // No quoting, as before: the master writes plain numbers and names.
+        .quoting(false)
+        // Only '\n' ends a line (a '\r' before it is trimmed with the last field).
+        .terminator(csv::Terminator::Any(b'\n'))
+        // No `trim`: fields are trimmed with `str::trim` (not only ASCII) and parsed as before.
+        // The crate skips a leading byte-order mark and empty lines before the header (which
+        // the hand reader took for the header).
+        .from_reader(text.as_bytes())
+}
+
+/// The 1-based line `record` begins on. The crate's record position is where it began
+/// reading, before the byte-order mark and the empty lines it skipped (each one '\n'), so
+/// these are counted on.
+fn record_line(text: &str, record: &csv::StringRecord) -> Option<usize> {
+    let start = record.position()?;
+    let byte = usize::try_from(start.byte()).ok()?;
+    let rest = text.as_bytes().get(byte..)?;
+    let rest = if byte == 0 { rest.strip_prefix(b"\xef\xbb\xbf").unwrap_or(rest) } else { rest };
+    let skipped = rest.iter().take_while(|&&b| b == b'\n').count();
+    Some(usize::try_from(start.line()).ok()? + skipped)
+}
+
 /// The columns drawn when none are asked for: the cycle and the vehicle's speed, SOC, engine
 /// speed, battery power and fuel.
 pub const DEFAULT_COLUMNS: [&str; 5] = ["v_veh", "soc", "w_ice", "p_bat", "fuel_mass"];
@@ -27,25 +57,26 @@ impl Results {
     pub fn read(path: &Path) -> Result<Self, String> {
         let file: PathBuf = if path.is_dir() { path.join("results.csv") } else { path.to_owned() };
         let text = std::fs::read_to_string(&file).map_err(|e| format!("{}: {e}", file.display()))?;
-        let mut lines = text.lines();
-        let names: Vec<String> = lines
-            .next()
-            .ok_or_else(|| format!("{}: empty file", file.display()))?
-            .split(',')
-            .map(|n| n.trim().to_owned())
-            .collect();
+        let mut reader = reader(&text);
+        let mut record = csv::StringRecord::new();
+        // An error is not reachable from a `&str` without quoting (no I/O, valid UTF-8).
+        let mut next =
+            |record: &mut csv::StringRecord| reader.read_record(record).map_err(|e| format!("{}: {e}", file.display()));
+        if !next(&mut record)? {
+            return Err(format!("{}: empty file", file.display()));
+        }
+        let names: Vec<String> = record.iter().map(|n| n.trim().to_owned()).collect();
         let mut rows = Vec::new();
-        for (i, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-            let row: Result<Vec<f64>, _> = line.split(',').map(|x| x.trim().parse::<f64>()).collect();
-            let row = row.map_err(|e| format!("{}:{}: {e}", file.display(), i + 2))?;
+        while next(&mut record)? {
+            // The crate skips empty lines; a line of spaces is one blank field.
+            if record.len() == 1 && record.get(0).is_some_and(|f| f.trim().is_empty()) {
+                continue;
+            }
+            let line = record_line(&text, &record).unwrap_or(0);
+            let row: Result<Vec<f64>, _> = record.iter().map(|x| x.trim().parse::<f64>()).collect();
+            let row = row.map_err(|e| format!("{}:{line}: {e}", file.display()))?;
             if row.len() != names.len() {
-                return Err(format!(
-                    "{}:{}: {} fields, the header has {}",
-                    file.display(),
-                    i + 2,
-                    row.len(),
-                    names.len()
-                ));
+                return Err(format!("{}:{line}: {} fields, the header has {}", file.display(), row.len(), names.len()));
             }
             rows.push(row);
         }
