@@ -114,10 +114,15 @@ impl Model for Hcu {
         }
         let style_fixed = (values[STYLE_MODE] == 1).then_some(values[STYLE_FIXED]);
         let strategy = values[STRATEGY];
+        let mut controller = Strategy::from_data(&data).with_driveability(strategy >= 1).with_style(style_fixed);
+        if values[SOC_TARGET] > 0.0 {
+            controller = controller.with_soc_target(values[SOC_TARGET]);
+        }
         let pcs = if strategy == 2 {
             let style = style_fixed.unwrap_or(STYLE_DEFAULT);
             let p = Follower::configure(
                 &data,
+                &controller.ecvt.line,
                 &values[PCS_CYCLE_FILE],
                 values[PCS_SOC_GRID],
                 pcs_soc_final,
@@ -136,10 +141,6 @@ impl Model for Hcu {
         } else {
             None
         };
-        let mut controller = Strategy::from_data(&data).with_driveability(strategy >= 1).with_style(style_fixed);
-        if values[SOC_TARGET] > 0.0 {
-            controller = controller.with_soc_target(values[SOC_TARGET]);
-        }
         let controller = controller.with_planned_discharge(pcs.is_some());
         Ok(Hcu {
             pcs,

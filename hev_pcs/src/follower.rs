@@ -18,6 +18,7 @@
 //!   CCU's safety rules on top (`hev_controller::Strategy::step_planned`).
 
 use hev_cycle::Cycle;
+use hev_data::engine::EcvtLine;
 use hev_data::VehicleData;
 use serde::{Deserialize, Serialize};
 
@@ -48,9 +49,12 @@ pub struct FollowerState {
 }
 
 impl Follower {
-    /// Reads the cycle, precalculates it and runs the backward recursion.
+    /// Reads the cycle, precalculates it and runs the backward recursion; `line` is the eCVT
+    /// line of `data` (`Engine::ecvt_line` with `[strategy].ecvt_line_points`, as the
+    /// controller's `Ecvt` holds it).
     pub fn configure(
         data: &VehicleData,
+        line: &EcvtLine,
         cycle_file: &str,
         grid: i32,
         soc_final: f64,
@@ -63,7 +67,7 @@ impl Follower {
                 .to_owned());
         }
         let cycle = Cycle::from_csv_file(cycle_file).map_err(|e| format!("pcs_cycle_file: {e}"))?;
-        let model = QuasistaticModel::from_data(data);
+        let model = QuasistaticModel::with_ecvt_line(data, line.clone());
         let profile = model
             .profile(&cycle, dt, style, &StyleLine::from_data(data))
             .map_err(|e| format!("pcs_cycle_file {cycle_file}: {e}"))?;

@@ -265,6 +265,13 @@ pub struct QuasistaticModel {
 impl QuasistaticModel {
     /// The model of the vehicle in `data` (battery temperature and charging power from `[pcs]`).
     pub fn from_data(data: &VehicleData) -> Self {
+        Self::with_ecvt_line(data, data.engine.ecvt_line(data.strategy.ecvt_line_points.value as usize))
+    }
+
+    /// [`Self::from_data`] with the eCVT line already computed from the same data (the
+    /// controller's, `Engine::ecvt_line` with `[strategy].ecvt_line_points`), so that an HCU
+    /// computes it once.
+    pub fn with_ecvt_line(data: &VehicleData, line: EcvtLine) -> Self {
         let d = &data.driveline;
         let v = &data.vehicle;
         let em = &data.traction_machine;
@@ -277,7 +284,6 @@ impl QuasistaticModel {
                     + d.inertia_input_ice.value * i2 * i2
                     + d.inertia_output.value);
         let eg_ratio = d.eg_ratio.value;
-        let line = data.engine.ecvt_line(data.strategy.ecvt_line_points.value as usize);
         let ice_power_max = line.power.last().copied().unwrap_or(data.engine.power_max.value);
         let b = &data.battery;
         QuasistaticModel {
