@@ -5,6 +5,8 @@
 use crate::error::ComfortError;
 use std::path::Path;
 
+use hev_cycle::csv::{reader, record_line};
+
 /// One column of a CSV file against its time column.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TimeSeries {
@@ -21,39 +23,6 @@ pub fn read_column(path: &Path, column: &str) -> Result<TimeSeries, ComfortError
     let text = std::fs::read_to_string(path)
         .map_err(|e| ComfortError::Read { path: path.display().to_string(), message: e.to_string() })?;
     parse_column(&text, column, &path.display().to_string())
-}
-
-/// The `csv` crate's reader for these files: it splits lines and fields exactly as
-/// `text.lines()` and `line.split(',')` did before the crate was used.
-fn reader(text: &str) -> ::csv::Reader<&[u8]> {
-    ::csv::ReaderBuilder::new()
-        // The header is found and checked in `parse_column` (it may follow comments).
-        .has_headers(false)
-        // Rows of any length: the field-count error stays `ComfortError::FieldCount`.
-        .flexible(true)
-        // No quoting, as before: a ',' always separates; quotes around header names are
-        // stripped in `parse_column`, a quoted value is not a number.
-        .quoting(false)
-        // Only '\n' ends a line (a '\r' before it is trimmed with the last field).
-        .terminator(::csv::Terminator::Any(b'\n'))
-        // The crate skips a leading UTF-8 byte-order mark (before it did, the time column of
-        // such a file was named "\u{feff}time").
-        // No `comment(Some(b'#'))`: an indented '#' line is a comment too, recognised in
-        // `parse_column`. No `trim`: fields are trimmed with `str::trim` (not only ASCII).
-        .from_reader(text.as_bytes())
-}
-
-/// The 1-based line `record` begins on. The crate's record position is where it began
-/// reading, before the byte-order mark and the empty lines it skipped (each one '\n'), so
-/// these are counted on.
-fn record_line(text: &str, record: &::csv::StringRecord) -> Option<usize> {
-    let start = record.position()?;
-    let byte = usize::try_from(start.byte()).ok()?;
-    let rest = text.as_bytes().get(byte..)?;
-    // Before the first record the crate also skips a UTF-8 byte-order mark.
-    let rest = if byte == 0 { rest.strip_prefix(b"\xef\xbb\xbf").unwrap_or(rest) } else { rest };
-    let skipped = rest.iter().take_while(|&&b| b == b'\n').count();
-    Some(usize::try_from(start.line()).ok()? + skipped)
 }
 
 /// The next record that is neither blank nor a comment (first non-blank character '#'), with

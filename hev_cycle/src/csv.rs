@@ -16,9 +16,11 @@ fn header_text() -> String {
     COLUMNS.join(",")
 }
 
-/// The `csv` crate's reader configured for the cycle format: it splits lines into fields
-/// exactly as `line.split(',')` on `text.split('\n')` did before the crate was used.
-fn reader(text: &str) -> ::csv::Reader<&[u8]> {
+/// The `csv` crate's reader configured for the project's CSV files (drive cycles, comfort
+/// traces, `results.csv`): it splits lines into fields exactly as `line.split(',')` on
+/// `text.split('\n')` did before the crate was used; header, comments, field counts and
+/// numbers are the caller's.
+pub fn reader(text: &str) -> ::csv::Reader<&[u8]> {
     ::csv::ReaderBuilder::new()
         // The header is checked by `check_header`, with this crate's messages.
         .has_headers(false)
@@ -39,7 +41,7 @@ fn reader(text: &str) -> ::csv::Reader<&[u8]> {
 /// The 1-based line `record` begins on. The crate's record position is where it began
 /// reading, before the byte-order mark and the empty lines it skipped (with
 /// `Terminator::Any(b'\n')` an empty line is one '\n'), so these are counted on.
-fn record_line(text: &str, record: &::csv::StringRecord) -> Option<usize> {
+pub fn record_line(text: &str, record: &::csv::StringRecord) -> Option<usize> {
     let start = record.position()?;
     let byte = usize::try_from(start.byte()).ok()?;
     let rest = text.as_bytes().get(byte..)?;

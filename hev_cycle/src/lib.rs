@@ -38,7 +38,7 @@
 //! [`CycleCursor`] gives the same values bit for bit, in O(1) amortised time and without
 //! allocating for increasing times.
 
-mod csv;
+pub mod csv;
 mod error;
 
 pub use error::{CycleError, CycleErrorKind};

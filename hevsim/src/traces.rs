@@ -3,37 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
+use hev_cycle::csv::{reader, record_line};
+
 use crate::plot::{Figure, Panel, Series};
-
-/// The `csv` crate's reader for `results.csv`: it splits lines and fields exactly as
-/// `text.lines()` and `line.split(',')` did before the crate was used.
-fn reader(text: &str) -> csv::Reader<&[u8]> {
-    csv::ReaderBuilder::new()
-        // The first line is the header, read as a record (names trimmed here).
-        .has_headers(false)
-        // Rows of any length: the field-count error stays ours, with the line.
-        .flexible(true)
-        // No quoting, as before: the master writes plain numbers and names.
-        .quoting(false)
-        // Only '\n' ends a line (a '\r' before it is trimmed with the last field).
-        .terminator(csv::Terminator::Any(b'\n'))
-        // No `trim`: fields are trimmed with `str::trim` (not only ASCII) and parsed as before.
-        // The crate skips a leading byte-order mark and empty lines before the header (which
-        // the hand reader took for the header).
-        .from_reader(text.as_bytes())
-}
-
-/// The 1-based line `record` begins on. The crate's record position is where it began
-/// reading, before the byte-order mark and the empty lines it skipped (each one '\n'), so
-/// these are counted on.
-fn record_line(text: &str, record: &csv::StringRecord) -> Option<usize> {
-    let start = record.position()?;
-    let byte = usize::try_from(start.byte()).ok()?;
-    let rest = text.as_bytes().get(byte..)?;
-    let rest = if byte == 0 { rest.strip_prefix(b"\xef\xbb\xbf").unwrap_or(rest) } else { rest };
-    let skipped = rest.iter().take_while(|&&b| b == b'\n').count();
-    Some(usize::try_from(start.line()).ok()? + skipped)
-}
 
 /// The columns drawn when none are asked for: the cycle and the vehicle's speed, SOC, engine
 /// speed, battery power and fuel.
