@@ -25,6 +25,7 @@ pub mod cycle;
 pub mod fmi2;
 pub mod fmi3;
 pub mod fmu;
+pub mod layout;
 pub mod manoeuvre;
 pub mod model_description;
 pub mod observe;

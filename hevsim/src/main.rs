@@ -429,7 +429,7 @@ fn settings(args: &RunArgs, cycle: Option<&std::path::Path>) -> Result<(Vec<Sett
         let path = std::path::absolute(path).map_err(|e| format!("{}: {e}", path.display()))?;
         out.push(Setting { name: "hcu.pcs_cycle_file".into(), value: path.display().to_string() });
     }
-    let fixed = |x: f64| hevsim::study::fixed_style(x).to_vec();
+    let fixed = |x: f64| hevsim::layout::fixed_style(x).to_vec();
     out.extend(match args.style {
         Style::Auto => vec![Setting { name: "hcu.style_mode".into(), value: "0".into() }],
         Style::Eco => fixed(0.0),

@@ -73,7 +73,7 @@ const SEGMENT_SOC: f64 = 0.35;
 #[test]
 fn with_strategy_1_eco_the_fmi3_pair_reproduces_the_fmi2_pair_bit_for_bit() {
     let mut settings = vec![setting("hcu.strategy", 1), setting("soc_init", SEGMENT_SOC)];
-    settings.extend(hevsim::study::fixed_style(0.0));
+    settings.extend(hevsim::layout::fixed_style(0.0));
     let t = both_standards_agree(&cycle_path(SEGMENT), SEGMENT_STOP, &settings);
     assert_eq!(t.steps, 12_000);
     assert!(t.ice_starts >= 1 && t.ice_on_time > 5.0, "the ICE ran: {} starts, {} s", t.ice_starts, t.ice_on_time);
@@ -90,7 +90,7 @@ fn with_the_pcs_the_fmi3_pair_reproduces_the_fmi2_pair_bit_for_bit() {
         // A plan that charges: the ICE runs in the segment.
         setting("hcu.pcs_soc_final", 0.45),
     ];
-    settings.extend(hevsim::study::fixed_style(0.0));
+    settings.extend(hevsim::layout::fixed_style(0.0));
     let t = both_standards_agree(&cycle, SEGMENT_STOP, &settings);
     assert_eq!(t.steps, 12_000);
     let plan = t.pcs_plan.as_ref().expect("the PCS ran (strategy 2 reports its plan)");
@@ -109,7 +109,7 @@ fn an_fmu_warning_reaches_the_totals_of_both_standards() {
         setting("hcu.pcs_cycle_file", cycle.display()),
         setting("soc_init", SEGMENT_SOC),
     ];
-    settings.extend(hevsim::study::fixed_style(0.0));
+    settings.extend(hevsim::layout::fixed_style(0.0));
     let t = both_standards_agree(&cycle, 5.0, &settings);
     assert!(
         t.warnings.iter().any(|w| w.starts_with("hcu: PCS over 'wltc_3b_low': the planned SOC ends at")),

@@ -86,7 +86,7 @@ fn the_package_wires_what_the_connection_list_says_and_is_reproducible() {
         assert!(names.iter().any(|n| n == want), "{want} missing: {names:?}");
     }
     for layout in hevsim::ssp::LAYOUTS {
-        assert!(names.contains(&format!("resources/{}.ssv", layout.name)), "{}", layout.name);
+        assert!(names.contains(&format!("resources/{}.ssv", layout.key)), "{}", layout.key);
     }
     // The package's FMU-to-FMU connections, read back, are the lines of data/connections.txt.
     let p = Package::open(&dir.join("a.ssp"), None).unwrap();
@@ -140,7 +140,7 @@ fn a_run_from_the_package_equals_the_run_from_the_fmus() {
     let fmu_dir = root().join("target/fmu").display().to_string();
     let cycle = root().join("cycles/wltc_3b.csv").display().to_string();
     let names: Vec<&str> = SAME_RUN.iter().map(|r| r.0).collect();
-    let shipped: Vec<&str> = hevsim::ssp::LAYOUTS.iter().map(|l| l.name).collect();
+    let shipped: Vec<&str> = hevsim::ssp::LAYOUTS.iter().map(|l| l.key).collect();
     assert_eq!(names, shipped, "every shipped parameter set is run");
     // The first 40 s of WLTC (it starts to move at 11 s) from SOC 0.4, where the ICE runs.
     let common = ["run", "--cycle", &cycle, "--stop", "40", "--step", "0.002", "--set", "plant.soc_init=0.4"];

@@ -51,40 +51,12 @@ pub const SYSTEM_OUTPUTS: &[(&str, &str, &str)] = &[
     ("distance", "plant", "distance"),
 ];
 
-/// A controller layout: the thesis's initial rule-based strategy, the driveability
-/// controller with a fixed or classified driving style, or the predictive charging strategy.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Layout {
-    /// Parameter-set name (and file stem of `resources/<name>.ssv`).
-    pub name: &'static str,
-    pub description: &'static str,
-    /// `hcu.strategy`: 0 initial layout, 1 driveability, 2 with PCS.
-    pub strategy: i32,
-    /// Fixed driving style 0 eco .. 1 sporty (`hcu.style_mode` 1), or `None`: the classifier
-    /// decides (`style_mode` 0).
-    pub style: Option<f64>,
-}
+pub use crate::layout::Layout;
+use crate::layout::{AUTO, ECO, INITIAL, NORMAL, PCS, SPORTY};
 
 /// Every layout, one SSV parameter set each (the same mapping as `hevsim run --strategy N
 /// --style S`).
-pub const LAYOUTS: &[Layout] = &[
-    Layout { name: "initial", description: "Initial rule-based layout (strategy 0)", strategy: 0, style: None },
-    Layout { name: "eco", description: "Driveability controller, eco style", strategy: 1, style: Some(0.0) },
-    Layout { name: "normal", description: "Driveability controller, normal style", strategy: 1, style: Some(0.5) },
-    Layout { name: "sporty", description: "Driveability controller, sporty style", strategy: 1, style: Some(1.0) },
-    Layout {
-        name: "auto",
-        description: "Driveability controller, style from the classifier",
-        strategy: 1,
-        style: None,
-    },
-    Layout {
-        name: "pcs",
-        description: "Driveability controller with the predictive charging strategy over WLTC class 3b",
-        strategy: 2,
-        style: None,
-    },
-];
+pub const LAYOUTS: &[Layout] = &[INITIAL, ECO, NORMAL, SPORTY, AUTO, PCS];
 
 /// A typed parameter value (SSV 1.0 `ssv:Real` … `ssv:String`).
 #[derive(Clone, Debug, PartialEq)]
@@ -124,25 +96,23 @@ pub struct ParameterSet {
     pub parameters: Vec<(String, SsvValue, Option<String>)>,
 }
 
-impl Layout {
-    /// The layout's parameter set. `pcs_cycle_file` names the package's WLTC file
-    /// (relative to the package root; `hevsim run --ssp` makes it absolute).
-    pub fn parameter_set(&self) -> ParameterSet {
-        let mut p = vec![
-            ("hcu.strategy".to_owned(), SsvValue::Integer(self.strategy), None),
-            ("hcu.style_mode".to_owned(), SsvValue::Integer(i32::from(self.style.is_some())), None),
-            ("hcu.style_fixed".to_owned(), SsvValue::Real(self.style.unwrap_or(0.5)), Some("1".to_owned())),
-        ];
-        if self.strategy == 2 {
-            p.push(("hcu.pcs_cycle_file".to_owned(), SsvValue::String(PCS_CYCLE.to_owned()), None));
-        }
-        ParameterSet { name: self.name.to_owned(), parameters: p }
+/// A layout's parameter set. `pcs_cycle_file` names the package's WLTC file
+/// (relative to the package root; `hevsim run --ssp` makes it absolute).
+pub fn parameter_set(layout: &Layout) -> ParameterSet {
+    let mut p = vec![
+        ("hcu.strategy".to_owned(), SsvValue::Integer(layout.strategy), None),
+        ("hcu.style_mode".to_owned(), SsvValue::Integer(i32::from(layout.style.is_some())), None),
+        ("hcu.style_fixed".to_owned(), SsvValue::Real(layout.style.unwrap_or(0.5)), Some("1".to_owned())),
+    ];
+    if layout.strategy == 2 {
+        p.push(("hcu.pcs_cycle_file".to_owned(), SsvValue::String(PCS_CYCLE.to_owned()), None));
     }
+    ParameterSet { name: layout.key.to_owned(), parameters: p }
 }
 
 /// The layout called `name`.
 pub fn layout(name: &str) -> Option<&'static Layout> {
-    LAYOUTS.iter().find(|l| l.name == name)
+    LAYOUTS.iter().find(|l| l.key == name)
 }
 
 /// Path of a parameter set's SSV file inside the package.

@@ -351,7 +351,10 @@ pub fn entries(sources: &Sources) -> Result<Vec<(String, Vec<u8>)>, String> {
             .into_bytes(),
     ));
     for layout in LAYOUTS {
-        out.push((super::ssv_path(layout.name), ssv_xml(&layout.parameter_set(), layout.description)?.into_bytes()));
+        out.push((
+            super::ssv_path(layout.key),
+            ssv_xml(&super::parameter_set(layout), layout.description)?.into_bytes(),
+        ));
     }
     out.push((format!("resources/{}", hev_data::DEFAULT_FILE_NAME), read_file(sources.vehicle_data)?));
     out.push((PCS_CYCLE.to_owned(), read_file(sources.pcs_cycle)?));

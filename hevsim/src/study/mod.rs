@@ -221,8 +221,8 @@ pub fn run_study(options: &StudyOptions, progress: &(dyn Fn(&str) + Sync)) -> Re
             .map(|l| get(&format!("{m}-{}", l.key)).map(|r| (l, r)))
             .collect::<Result<_, _>>()?;
         let style = |l: &Layout, pts: Vec<(f64, f64)>| {
-            let s = Series::line(l.label, l.color, pts);
-            if l.dashed {
+            let s = Series::line(l.label, l.color(), pts);
+            if l.dashed() {
                 s.dashed()
             } else {
                 s
@@ -299,15 +299,15 @@ pub fn run_study(options: &StudyOptions, progress: &(dyn Fn(&str) + Sync)) -> Re
                 ),
                 "time [s]",
             )
-            .with(Panel::new("fuel [l]").with(Series::line(l.label, l.color, t.series(&t.time, &t.fuel_l, 1.0))))
+            .with(Panel::new("fuel [l]").with(Series::line(l.label, l.color(), t.series(&t.time, &t.fuel_l, 1.0))))
             .with(Panel::new("ICE state [on = 1]").range(-0.1, 1.1).with(Series::line(
                 l.label,
-                l.color,
+                l.color(),
                 t.series(&t.time, &t.ice_on, 1.0),
             )))
             .with(Panel::new("SOC [-]").with(Series::line(
                 l.label,
-                l.color,
+                l.color(),
                 t.series(&t.time, &t.soc, 1.0),
             )));
             figures.push(save(
@@ -322,8 +322,8 @@ pub fn run_study(options: &StudyOptions, progress: &(dyn Fn(&str) + Sync)) -> Re
         for (l, r) in &runs {
             let t = &r.trace;
             let mk = |pts| {
-                let s = Series::line(l.label, l.color, pts);
-                if l.dashed {
+                let s = Series::line(l.label, l.color(), pts);
+                if l.dashed() {
                     s.dashed()
                 } else {
                     s

@@ -399,7 +399,7 @@ pub(super) fn proposal(
                 pick(&|r| r.summary.p_bat_max_w / 1e3),
                 "kW",
             ));
-            let colour = l.color;
+            let colour = l.color();
             for (r, tag, dashed) in [(now, "80 kW", false), (new, "90 kW", true)] {
                 let t = &r.trace;
                 let mk = |pts| {
