@@ -320,16 +320,8 @@ mod tests {
         Variable::boolean("b", Causality::Output, "a flag"),
     ];
     const INFO: FmuInfo = FmuInfo {
-        model_identifier: "desc",
-        model_name: "desc",
-        description: "description <test> & more",
-        version: "1",
-        author: "test",
-        license: "test",
-        variables: VARS,
         default_experiment: (0.0, 2.0, 0.001),
-        resources: &[],
-        documentation_html: "",
+        ..FmuInfo::test_model("desc", "description <test> & more", VARS)
     };
 
     #[test]

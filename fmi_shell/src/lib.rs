@@ -58,6 +58,31 @@ pub struct FmuInfo {
     pub documentation_html: &'static str,
 }
 
+#[cfg(test)]
+impl FmuInfo {
+    /// The identity of the shell's test models: `model_identifier` (also the model name),
+    /// version 1, author and licence "test", a 1 s default experiment at 0.1 s, no resources
+    /// and no extra documentation.
+    pub(crate) const fn test_model(
+        model_identifier: &'static str,
+        description: &'static str,
+        variables: &'static [Variable],
+    ) -> FmuInfo {
+        FmuInfo {
+            model_identifier,
+            model_name: model_identifier,
+            description,
+            version: "1",
+            author: "test",
+            license: "test",
+            variables,
+            default_experiment: (0.0, 1.0, 0.1),
+            resources: &[],
+            documentation_html: "",
+        }
+    }
+}
+
 /// An error of the model (bad parameter, unreadable data file, failed step). The message is
 /// logged through the FMI logger and should name the variable, key or file at fault.
 #[derive(Clone, Debug, PartialEq, Eq)]

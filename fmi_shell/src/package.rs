@@ -138,16 +138,9 @@ pub(crate) mod fixture {
     /// An FMU named `id` with the documentation `documentation_html`.
     pub(crate) const fn info(id: &'static str, documentation_html: &'static str) -> FmuInfo {
         FmuInfo {
-            model_identifier: id,
-            model_name: id,
-            description: "packaging test",
-            version: "1",
-            author: "test",
-            license: "test",
-            variables: VARS,
-            default_experiment: (0.0, 1.0, 0.1),
             resources: &[("data.txt", "data.txt")],
             documentation_html,
+            ..FmuInfo::test_model(id, "packaging test", VARS)
         }
     }
 

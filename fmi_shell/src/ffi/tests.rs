@@ -36,18 +36,7 @@ pub(crate) struct IntegratorState {
 
 impl Model for Integrator {
     type State = IntegratorState;
-    const INFO: FmuInfo = FmuInfo {
-        model_identifier: "integrator",
-        model_name: "integrator",
-        description: "test model",
-        version: "1",
-        author: "test",
-        license: "test",
-        variables: VARS,
-        default_experiment: (0.0, 1.0, 0.1),
-        resources: &[],
-        documentation_html: "",
-    };
+    const INFO: FmuInfo = FmuInfo::test_model("integrator", "test model", VARS);
     fn configure(_: &Values, _: &Environment<'_>) -> Result<Self, ModelError> {
         Ok(Integrator)
     }

@@ -178,18 +178,7 @@ mod tests {
         Variable::real("y", Causality::Output, "an output").unit("m"),
         Variable::boolean("b", Causality::Output, "a flag"),
     ];
-    const INFO: FmuInfo = FmuInfo {
-        model_identifier: "desc3",
-        model_name: "desc3",
-        description: "d",
-        version: "1",
-        author: "test",
-        license: "test",
-        variables: VARS,
-        default_experiment: (0.0, 2.0, 0.001),
-        resources: &[],
-        documentation_html: "",
-    };
+    const INFO: FmuInfo = FmuInfo { default_experiment: (0.0, 2.0, 0.001), ..FmuInfo::test_model("desc3", "d", VARS) };
 
     #[test]
     fn variables_keep_their_value_references_and_time_comes_after_them() {

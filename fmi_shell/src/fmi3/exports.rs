@@ -16,6 +16,12 @@ macro_rules! export_fmi3 {
             unsafe { ffi::absent_type::<M>(c, stringify!($set), stringify!($name), true, vr, n_vr, n_v) }
         }
     };
+    (@refused $name:ident($($arg:ident: $ty:ty),*) => $why:expr) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: *mut c_void, $($arg: $ty),*) -> c_int {
+            unsafe { ffi::refuse::<M>(c, stringify!($name), $why) }
+        }
+    };
     ($model:ty) => {
         #[allow(clippy::missing_safety_doc, clippy::too_many_arguments)]
         mod fmi3_exports {
@@ -132,10 +138,7 @@ macro_rules! export_fmi3 {
                     $crate::ffi::simple::<M>(c, "fmi3ExitInitializationMode", Instance::exit_initialization_mode)
                 }
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterEventMode(c: Instance3) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3EnterEventMode", NO_EVENT_MODE) }
-            }
+            $crate::export_fmi3!(@refused fmi3EnterEventMode() => NO_EVENT_MODE);
             #[no_mangle]
             pub unsafe extern "C" fn fmi3Terminate(c: Instance3) -> c_int {
                 unsafe { $crate::ffi::simple::<M>(c, "fmi3Terminate", Instance::terminate) }
@@ -264,56 +267,15 @@ macro_rules! export_fmi3 {
             ) -> c_int {
                 unsafe { ffi::absent_type::<M>(c, "fmi3SetBinary", "Binary", true, vr, n_vr, n_v) }
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetClock(c: Instance3, _vr: *const u32, _n_vr: usize, _v: *mut bool) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3GetClock", NO_CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetClock(
-                c: Instance3,
-                _vr: *const u32,
-                _n_vr: usize,
-                _v: *const Fmi3Boolean,
-            ) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3SetClock", NO_CLOCKS) }
-            }
+            $crate::export_fmi3!(@refused fmi3GetClock(_vr: *const u32, _n_vr: usize, _v: *mut bool) => NO_CLOCKS);
+            $crate::export_fmi3!(@refused fmi3SetClock(_vr: *const u32, _n_vr: usize, _v: *const Fmi3Boolean) => NO_CLOCKS);
 
             // Getting variable dependency information
 
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
-                c: Instance3,
-                _vr: u32,
-                _n: *mut usize,
-            ) -> c_int {
-                unsafe {
-                    ffi::refuse::<M>(
-                        c,
-                        "fmi3GetNumberOfVariableDependencies",
-                        "providesPerElementDependencies is false: the dependencies are the ModelStructure of \
-                         modelDescription.xml",
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetVariableDependencies(
-                c: Instance3,
-                _dependent: u32,
-                _element_of_dependent: *mut usize,
-                _independents: *mut u32,
-                _element_of_independents: *mut usize,
-                _kinds: *mut c_int,
-                _n: usize,
-            ) -> c_int {
-                unsafe {
-                    ffi::refuse::<M>(
-                        c,
-                        "fmi3GetVariableDependencies",
-                        "providesPerElementDependencies is false: the dependencies are the ModelStructure of \
-                         modelDescription.xml",
-                    )
-                }
-            }
+            $crate::export_fmi3!(@refused fmi3GetNumberOfVariableDependencies(_vr: u32, _n: *mut usize) => "providesPerElementDependencies is false: the dependencies are the ModelStructure of \
+                         modelDescription.xml");
+            $crate::export_fmi3!(@refused fmi3GetVariableDependencies(_dependent: u32, _element_of_dependent: *mut usize, _independents: *mut u32, _element_of_independents: *mut usize, _kinds: *mut c_int, _n: usize) => "providesPerElementDependencies is false: the dependencies are the ModelStructure of \
+                         modelDescription.xml");
 
             // Getting and setting the internal FMU state (the 2.0 implementation)
 
@@ -358,214 +320,44 @@ macro_rules! export_fmi3 {
 
             // Getting partial derivatives
 
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
-                c: Instance3,
-                _unknowns: *const u32,
-                _n_unknowns: usize,
-                _knowns: *const u32,
-                _n_knowns: usize,
-                _seed: *const f64,
-                _n_seed: usize,
-                _sensitivity: *mut f64,
-                _n_sensitivity: usize,
-            ) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3GetDirectionalDerivative", "providesDirectionalDerivatives is false") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetAdjointDerivative(
-                c: Instance3,
-                _unknowns: *const u32,
-                _n_unknowns: usize,
-                _knowns: *const u32,
-                _n_knowns: usize,
-                _seed: *const f64,
-                _n_seed: usize,
-                _sensitivity: *mut f64,
-                _n_sensitivity: usize,
-            ) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3GetAdjointDerivative", "providesAdjointDerivatives is false") }
-            }
+            $crate::export_fmi3!(@refused fmi3GetDirectionalDerivative(_unknowns: *const u32, _n_unknowns: usize, _knowns: *const u32, _n_knowns: usize, _seed: *const f64, _n_seed: usize, _sensitivity: *mut f64, _n_sensitivity: usize) => "providesDirectionalDerivatives is false");
+            $crate::export_fmi3!(@refused fmi3GetAdjointDerivative(_unknowns: *const u32, _n_unknowns: usize, _knowns: *const u32, _n_knowns: usize, _seed: *const f64, _n_seed: usize, _sensitivity: *mut f64, _n_sensitivity: usize) => "providesAdjointDerivatives is false");
 
             // Entering and exiting the Configuration or Reconfiguration Mode
 
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: Instance3) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3EnterConfigurationMode", NO_CONFIGURATION) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: Instance3) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3ExitConfigurationMode", NO_CONFIGURATION) }
-            }
+            $crate::export_fmi3!(@refused fmi3EnterConfigurationMode() => NO_CONFIGURATION);
+            $crate::export_fmi3!(@refused fmi3ExitConfigurationMode() => NO_CONFIGURATION);
 
             // Clock related functions
 
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetIntervalDecimal(
-                c: Instance3,
-                _vr: *const u32,
-                _n_vr: usize,
-                _intervals: *mut f64,
-                _qualifiers: *mut c_int,
-            ) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3GetIntervalDecimal", NO_CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetIntervalFraction(
-                c: Instance3,
-                _vr: *const u32,
-                _n_vr: usize,
-                _counters: *mut u64,
-                _resolutions: *mut u64,
-                _qualifiers: *mut c_int,
-            ) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3GetIntervalFraction", NO_CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetShiftDecimal(
-                c: Instance3,
-                _vr: *const u32,
-                _n_vr: usize,
-                _shifts: *mut f64,
-            ) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3GetShiftDecimal", NO_CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetShiftFraction(
-                c: Instance3,
-                _vr: *const u32,
-                _n_vr: usize,
-                _counters: *mut u64,
-                _resolutions: *mut u64,
-            ) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3GetShiftFraction", NO_CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetIntervalDecimal(
-                c: Instance3,
-                _vr: *const u32,
-                _n_vr: usize,
-                _intervals: *const f64,
-            ) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3SetIntervalDecimal", NO_CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetIntervalFraction(
-                c: Instance3,
-                _vr: *const u32,
-                _n_vr: usize,
-                _counters: *const u64,
-                _resolutions: *const u64,
-            ) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3SetIntervalFraction", NO_CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetShiftDecimal(
-                c: Instance3,
-                _vr: *const u32,
-                _n_vr: usize,
-                _shifts: *const f64,
-            ) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3SetShiftDecimal", NO_CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetShiftFraction(
-                c: Instance3,
-                _vr: *const u32,
-                _n_vr: usize,
-                _counters: *const u64,
-                _resolutions: *const u64,
-            ) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3SetShiftFraction", NO_CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: Instance3) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3EvaluateDiscreteStates", "providesEvaluateDiscreteStates is false") }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
-                c: Instance3,
-                _discrete_states_need_update: *mut bool,
-                _terminate_simulation: *mut bool,
-                _nominals_changed: *mut bool,
-                _values_changed: *mut bool,
-                _next_event_time_defined: *mut bool,
-                _next_event_time: *mut f64,
-            ) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3UpdateDiscreteStates", NO_EVENT_MODE) }
-            }
+            $crate::export_fmi3!(@refused fmi3GetIntervalDecimal(_vr: *const u32, _n_vr: usize, _intervals: *mut f64, _qualifiers: *mut c_int) => NO_CLOCKS);
+            $crate::export_fmi3!(@refused fmi3GetIntervalFraction(_vr: *const u32, _n_vr: usize, _counters: *mut u64, _resolutions: *mut u64, _qualifiers: *mut c_int) => NO_CLOCKS);
+            $crate::export_fmi3!(@refused fmi3GetShiftDecimal(_vr: *const u32, _n_vr: usize, _shifts: *mut f64) => NO_CLOCKS);
+            $crate::export_fmi3!(@refused fmi3GetShiftFraction(_vr: *const u32, _n_vr: usize, _counters: *mut u64, _resolutions: *mut u64) => NO_CLOCKS);
+            $crate::export_fmi3!(@refused fmi3SetIntervalDecimal(_vr: *const u32, _n_vr: usize, _intervals: *const f64) => NO_CLOCKS);
+            $crate::export_fmi3!(@refused fmi3SetIntervalFraction(_vr: *const u32, _n_vr: usize, _counters: *const u64, _resolutions: *const u64) => NO_CLOCKS);
+            $crate::export_fmi3!(@refused fmi3SetShiftDecimal(_vr: *const u32, _n_vr: usize, _shifts: *const f64) => NO_CLOCKS);
+            $crate::export_fmi3!(@refused fmi3SetShiftFraction(_vr: *const u32, _n_vr: usize, _counters: *const u64, _resolutions: *const u64) => NO_CLOCKS);
+            $crate::export_fmi3!(@refused fmi3EvaluateDiscreteStates() => "providesEvaluateDiscreteStates is false");
+            $crate::export_fmi3!(@refused fmi3UpdateDiscreteStates(_discrete_states_need_update: *mut bool, _terminate_simulation: *mut bool, _nominals_changed: *mut bool, _values_changed: *mut bool, _next_event_time_defined: *mut bool, _next_event_time: *mut f64) => NO_EVENT_MODE);
 
             // Functions for Model Exchange
 
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: Instance3) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3EnterContinuousTimeMode", CO_SIMULATION_ONLY) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
-                c: Instance3,
-                _no_set_prior: Fmi3Boolean,
-                _enter_event_mode: *mut bool,
-                _terminate_simulation: *mut bool,
-            ) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3CompletedIntegratorStep", CO_SIMULATION_ONLY) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetTime(c: Instance3, _time: f64) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3SetTime", CO_SIMULATION_ONLY) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetContinuousStates(c: Instance3, _x: *const f64, _n: usize) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3SetContinuousStates", CO_SIMULATION_ONLY) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(c: Instance3, _dx: *mut f64, _n: usize) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3GetContinuousStateDerivatives", CO_SIMULATION_ONLY) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetEventIndicators(c: Instance3, _z: *mut f64, _n: usize) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3GetEventIndicators", CO_SIMULATION_ONLY) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetContinuousStates(c: Instance3, _x: *mut f64, _n: usize) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3GetContinuousStates", CO_SIMULATION_ONLY) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(c: Instance3, _x: *mut f64, _n: usize) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3GetNominalsOfContinuousStates", CO_SIMULATION_ONLY) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(c: Instance3, _n: *mut usize) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3GetNumberOfEventIndicators", CO_SIMULATION_ONLY) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(c: Instance3, _n: *mut usize) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3GetNumberOfContinuousStates", CO_SIMULATION_ONLY) }
-            }
+            $crate::export_fmi3!(@refused fmi3EnterContinuousTimeMode() => CO_SIMULATION_ONLY);
+            $crate::export_fmi3!(@refused fmi3CompletedIntegratorStep(_no_set_prior: Fmi3Boolean, _enter_event_mode: *mut bool, _terminate_simulation: *mut bool) => CO_SIMULATION_ONLY);
+            $crate::export_fmi3!(@refused fmi3SetTime(_time: f64) => CO_SIMULATION_ONLY);
+            $crate::export_fmi3!(@refused fmi3SetContinuousStates(_x: *const f64, _n: usize) => CO_SIMULATION_ONLY);
+            $crate::export_fmi3!(@refused fmi3GetContinuousStateDerivatives(_dx: *mut f64, _n: usize) => CO_SIMULATION_ONLY);
+            $crate::export_fmi3!(@refused fmi3GetEventIndicators(_z: *mut f64, _n: usize) => CO_SIMULATION_ONLY);
+            $crate::export_fmi3!(@refused fmi3GetContinuousStates(_x: *mut f64, _n: usize) => CO_SIMULATION_ONLY);
+            $crate::export_fmi3!(@refused fmi3GetNominalsOfContinuousStates(_x: *mut f64, _n: usize) => CO_SIMULATION_ONLY);
+            $crate::export_fmi3!(@refused fmi3GetNumberOfEventIndicators(_n: *mut usize) => CO_SIMULATION_ONLY);
+            $crate::export_fmi3!(@refused fmi3GetNumberOfContinuousStates(_n: *mut usize) => CO_SIMULATION_ONLY);
 
             // Functions for Co-Simulation
 
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterStepMode(c: Instance3) -> c_int {
-                unsafe {
-                    ffi::refuse::<M>(
-                        c,
-                        "fmi3EnterStepMode",
-                        "hasEventMode is false: fmi3ExitInitializationMode enters Step Mode directly",
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetOutputDerivatives(
-                c: Instance3,
-                _vr: *const u32,
-                _n_vr: usize,
-                _orders: *const i32,
-                _v: *mut f64,
-                _n_v: usize,
-            ) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3GetOutputDerivatives", "maxOutputDerivativeOrder is 0") }
-            }
+            $crate::export_fmi3!(@refused fmi3EnterStepMode() => "hasEventMode is false: fmi3ExitInitializationMode enters Step Mode directly");
+            $crate::export_fmi3!(@refused fmi3GetOutputDerivatives(_vr: *const u32, _n_vr: usize, _orders: *const i32, _v: *mut f64, _n_v: usize) => "maxOutputDerivativeOrder is 0");
             #[no_mangle]
             pub unsafe extern "C" fn fmi3DoStep(
                 c: Instance3,
@@ -593,10 +385,7 @@ macro_rules! export_fmi3 {
 
             // Functions for Scheduled Execution
 
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3ActivateModelPartition(c: Instance3, _clock: u32, _time: f64) -> c_int {
-                unsafe { ffi::refuse::<M>(c, "fmi3ActivateModelPartition", "this FMU is co-simulation only (no Scheduled Execution)") }
-            }
+            $crate::export_fmi3!(@refused fmi3ActivateModelPartition(_clock: u32, _time: f64) => "this FMU is co-simulation only (no Scheduled Execution)");
         }
     };
 }

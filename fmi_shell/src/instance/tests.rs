@@ -33,18 +33,7 @@ struct LagState {
 
 impl Model for Lag {
     type State = LagState;
-    const INFO: FmuInfo = FmuInfo {
-        model_identifier: "lag",
-        model_name: "lag",
-        description: "first-order lag test model",
-        version: "1",
-        author: "test",
-        license: "test",
-        variables: VARS,
-        default_experiment: (0.0, 1.0, 0.1),
-        resources: &[],
-        documentation_html: "",
-    };
+    const INFO: FmuInfo = FmuInfo::test_model("lag", "first-order lag test model", VARS);
     fn configure(values: &Values, env: &Environment<'_>) -> Result<Self, ModelError> {
         let file = &values[TAU_FILE];
         if file.is_empty() {
