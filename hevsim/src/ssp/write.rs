@@ -82,11 +82,19 @@ fn vehicle_set(plant: &ModelDescription, data_file: &Path) -> Result<ParameterSe
     Ok(ParameterSet { name: VEHICLE_SET.to_owned(), parameters })
 }
 
+/// An XML document (UTF-8, indented by two spaces): the declaration, then what `body`
+/// writes; `what` names the document in an error.
+fn xml_document(what: &str, body: impl FnOnce(&mut Writer<Vec<u8>>) -> XmlResult) -> Result<String, String> {
+    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
+        .and_then(|()| body(&mut w))
+        .map_err(|e| format!("{what}: {e}"))?;
+    String::from_utf8(w.into_inner()).map_err(|e| e.to_string())
+}
+
 /// The text of an SSV file (SSP 1.0 SystemStructureParameterValues).
 pub fn ssv_xml(set: &ParameterSet, description: &str) -> Result<String, String> {
-    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-    let write = |w: &mut Writer<Vec<u8>>| -> XmlResult {
-        w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+    xml_document(&format!("SSV {}", set.name), |w| {
         w.create_element("ssv:ParameterSet")
             .with_attributes([
                 ("xmlns:ssc", NS_SSC),
@@ -117,9 +125,7 @@ pub fn ssv_xml(set: &ParameterSet, description: &str) -> Result<String, String> 
                 Ok(())
             })?;
         Ok(())
-    };
-    write(&mut w).map_err(|e| format!("SSV {}: {e}", set.name))?;
-    String::from_utf8(w.into_inner()).map_err(|e| e.to_string())
+    })
 }
 
 /// The connectors of one component: its parameters, the inputs the system feeds (from the
@@ -183,9 +189,7 @@ fn ssd_xml(components: &[Component; 2], links: &[Connection], sources: &Sources)
     units.dedup();
     let stop = format!("{:?}", sources.stop_time);
     let step = format!("{:?}", sources.step);
-    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-    let write = |w: &mut Writer<Vec<u8>>| -> XmlResult {
-        w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+    xml_document(SSD_FILE, |w| {
         w.create_element("ssd:SystemStructureDescription")
             .with_attributes([
                 ("xmlns:ssc", NS_SSC),
@@ -324,9 +328,7 @@ fn ssd_xml(components: &[Component; 2], links: &[Connection], sources: &Sources)
                 Ok(())
             })?;
         Ok(())
-    };
-    write(&mut w).map_err(|e| format!("{SSD_FILE}: {e}"))?;
-    String::from_utf8(w.into_inner()).map_err(|e| e.to_string())
+    })
 }
 
 /// The package's entries (name, bytes) in archive order.
