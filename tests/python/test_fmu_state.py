@@ -34,6 +34,13 @@ def drive(inst, first_step: int, n: int) -> list:
     return trace
 
 
+def continued(inst, t: float) -> tuple:
+    """From communication point ``t``, 10 driven steps (from step 5): their observations and
+    the serialised state at their end."""
+    inst.time = t
+    return drive(inst, 5, 10), inst.serialize(inst.get_state())
+
+
 def started(new_instance, fmu, name="orig"):
     inst = new_instance(fmu, name=name).initialize(**PARAMS[fmu.model_id])
     drive(inst, 0, 5)
@@ -44,18 +51,11 @@ def test_get_and_set_state_gives_a_bit_identical_rerun(new_instance, any_fmu):
     inst = started(new_instance, any_fmu)
     t_snapshot = inst.time
     snapshot = inst.get_state()
-
-    first = drive(inst, 5, 10)
-    end_first = inst.serialize(inst.get_state())
+    first = continued(inst, t_snapshot)
 
     inst.set_state(snapshot)
     assert inst.last_successful_time() == t_snapshot
-    inst.time = t_snapshot
-    second = drive(inst, 5, 10)
-    end_second = inst.serialize(inst.get_state())
-
-    assert first == second
-    assert end_first == end_second
+    assert continued(inst, t_snapshot) == first
 
 
 def test_set_state_rewinds_time_and_inputs(new_instance, any_fmu):
@@ -91,8 +91,7 @@ def test_serialised_state_continues_identically_in_a_fresh_instance(new_instance
     inst = started(new_instance, any_fmu)
     t_snapshot = inst.time
     blob = inst.serialize(inst.get_state())
-    first = drive(inst, 5, 10)
-    end_first = inst.serialize(inst.get_state())
+    first = continued(inst, t_snapshot)
 
     # A fresh instance with default parameters, initialised, then given the state.
     fresh = new_instance(any_fmu, name="fresh").initialize()
@@ -102,12 +101,7 @@ def test_serialised_state_continues_identically_in_a_fresh_instance(new_instance
     assert fresh.last_successful_time() == t_snapshot
     for name, value in PARAMS[any_fmu.model_id].items():
         assert fresh.get(name) == value, name
-    fresh.time = t_snapshot
-    second = drive(fresh, 5, 10)
-    end_second = fresh.serialize(fresh.get_state())
-
-    assert first == second
-    assert end_first == end_second
+    assert continued(fresh, t_snapshot) == first
 
 
 def test_serialisation_round_trip_preserves_the_bytes(new_instance, any_fmu):
@@ -234,18 +228,25 @@ def test_reforged_state_with_valid_values_is_accepted(new_instance, any_fmu):
     assert inst.do_step(0.375, 0.125) == OK
 
 
+def restore_and_step(inst, blob: bytes, t: float, h: float) -> int:
+    """With a cleared log: the status of deserialising ``blob``, then (if that passed) of
+    setting the state, then (if that passed) of a step from ``t`` by ``h``."""
+    inst.log.clear()
+    status, state = inst.deserialize_status(blob)
+    if status == OK:
+        status = inst.set_state_status(state)
+    if status == OK:
+        status = inst.do_step(t, h)
+    return status
+
+
 def test_restored_non_finite_input_is_refused(new_instance, any_fmu):
     inst = new_instance(any_fmu).initialize()
     name = inst.fmu.names("input", "Real")[0]
     inst.set(**{name: 0.123456789})
     inst.step(0.125)
     blob = reforged(inst.serialize(inst.get_state()), 0.123456789, math.nan)
-    inst.log.clear()
-    status, state = inst.deserialize_status(blob)
-    if status == OK:
-        status = inst.set_state_status(state)
-    if status == OK:
-        status = inst.do_step(0.125, 0.125)
+    status = restore_and_step(inst, blob, 0.125, 0.125)
     if status not in FAILED:
         raise InvalidStateAccepted(f"{name} = NaN restored and stepped: status {status}")
     expect_error(status, inst.log, "finite")
@@ -255,12 +256,7 @@ def test_restored_non_finite_time_is_refused(new_instance, any_fmu):
     inst = new_instance(any_fmu).initialize()
     inst.step(0.125)
     blob = reforged(inst.serialize(inst.get_state()), 0.125, math.nan)
-    inst.log.clear()
-    status, state = inst.deserialize_status(blob)
-    if status == OK:
-        status = inst.set_state_status(state)
-    if status == OK:
-        status = inst.do_step(123.0, 0.1)
+    status = restore_and_step(inst, blob, 123.0, 0.1)
     if status not in FAILED:
         raise InvalidStateAccepted(f"time = NaN restored, then a step from t = 123 accepted: status {status}")
     assert inst.log.errors(), "the refusal must be logged"
