@@ -80,17 +80,21 @@ PLANT_PARAMETERS = {
     "temp_ambient": "Real",
     "h_internal": "Real",
 }
-PLANT_INPUTS = {
-    "v_cycle": "Real",
-    "grade": "Real",
-    "pedal_acc_in": "Real",
-    "pedal_brake_in": "Real",
+#: The HCU's commands to the plant: outputs of the HCU and inputs of the plant (SPEC §3).
+COMMANDS = {
     "ice_on": "Boolean",
     "ice_pedal": "Real",
     "eg_torque_dem": "Real",
     "em_torque_dem": "Real",
     "clutch_cmd": "Real",
     "brake_torque_dem": "Real",
+}
+PLANT_INPUTS = {
+    "v_cycle": "Real",
+    "grade": "Real",
+    "pedal_acc_in": "Real",
+    "pedal_brake_in": "Real",
+    **COMMANDS,
 }
 PLANT_OUTPUTS = {
     **{
@@ -117,12 +121,7 @@ HCU_INPUTS = {
     for name in "pedal_acc pedal_brake v_veh a_veh w_ice w_eg w_em soc u_bat i_bat p_bat temp_bat v_limit".split()
 }
 HCU_OUTPUTS = {
-    "ice_on": "Boolean",
-    "ice_pedal": "Real",
-    "eg_torque_dem": "Real",
-    "em_torque_dem": "Real",
-    "clutch_cmd": "Real",
-    "brake_torque_dem": "Real",
+    **COMMANDS,
     "mode": "Integer",
     "ice_state": "Integer",
     "style": "Real",
@@ -136,9 +135,10 @@ CONTRACT = {
 }
 
 
-def fmu_path(model_id: str) -> Path:
-    """The built FMU archive; fails the calling test (never skips) when it is missing."""
-    path = FMU_DIR / f"{model_id}.fmu"
+def fmu_path(model_id: str, directory: Path = FMU_DIR) -> Path:
+    """The built FMU archive in ``directory`` (default: the FMI 2.0 FMUs); fails the calling
+    test (never skips) when it is missing."""
+    path = directory / f"{model_id}.fmu"
     if not path.is_file():
         pytest.fail(f"{path} does not exist: run scripts/build-fmus to build the FMUs", pytrace=False)
     return path
@@ -274,20 +274,19 @@ def _vr_array(vrs):
     return (c_uint * len(vrs))(*vrs)
 
 
-class Instance:
-    """One FMU instance through ``fmpy.fmi2.FMU2Slave``, with its own :class:`LogCapture`.
+class SlaveInstance:
+    """What an FMU instance of either standard has: an fmpy slave of ``slave_class``
+    (``FMU2Slave`` or ``FMU3Slave``) whose shared library is loaded from ``unzipdir`` (default:
+    the FMU's session copy), its own :class:`LogCapture`, the communication point the test has
+    stepped to (``time``), raw calls, and :meth:`close`. A subclass frees the instance in
+    :meth:`free_instance`."""
 
-    The shared library is loaded from ``unzipdir`` (default: the FMU's session copy); the
-    callbacks struct lives as long as this object.
-    """
-
-    def __init__(self, fmu: FmuFiles, name: str = "inst", unzipdir: Path | None = None) -> None:
+    def __init__(self, fmu: FmuFiles, name: str, slave_class, unzipdir: Path | None = None) -> None:
         self.fmu = fmu
         self.name = name
         self.unzipdir = Path(unzipdir or fmu.unzipdir)
         self.log = LogCapture()
-        self.callbacks = make_callbacks(self.log)
-        self.slave = FMU2Slave(
+        self.slave = slave_class(
             guid=fmu.guid,
             unzipDirectory=str(self.unzipdir),
             modelIdentifier=fmu.md.coSimulation.modelIdentifier,
@@ -296,8 +295,6 @@ class Instance:
         self.time = 0.0
         self._closed = False
 
-    # -- raw calls ---------------------------------------------------------------------------
-
     def raw(self, function: str, *args) -> int:
         """Calls the FMI function itself (no status check by fmpy); returns its status."""
         return self.slave._functions[function](*args)
@@ -305,6 +302,29 @@ class Instance:
     @property
     def c(self):
         return self.slave.component
+
+    def free_instance(self) -> None:
+        raise NotImplementedError
+
+    def close(self) -> None:
+        """Frees the instance (if any) and unloads the library; a second call does nothing."""
+        if self._closed:
+            return
+        self._closed = True
+        self.free_instance()
+        self.slave.freeLibrary()
+
+
+class Instance(SlaveInstance):
+    """One FMU instance through ``fmpy.fmi2.FMU2Slave``, with its own :class:`LogCapture`.
+
+    The shared library is loaded from ``unzipdir`` (default: the FMU's session copy); the
+    callbacks struct lives as long as this object.
+    """
+
+    def __init__(self, fmu: FmuFiles, name: str = "inst", unzipdir: Path | None = None) -> None:
+        super().__init__(fmu, name, FMU2Slave, unzipdir)
+        self.callbacks = make_callbacks(self.log)
 
     def instantiate(
         self,
@@ -472,29 +492,43 @@ class Instance:
             self.slave.fmi2FreeInstance(self.c)
             self.slave.component = None
 
-    def close(self) -> None:
-        if self._closed:
-            return
-        self._closed = True
-        self.free_instance()
-        self.slave.freeLibrary()
-
 
 # --------------------------------------------------------------------------------------------
 # Fixtures
 # --------------------------------------------------------------------------------------------
 
 
-@pytest.fixture(scope="session")
-def fmus(tmp_path_factory) -> dict[str, FmuFiles]:
-    """Both FMUs, each parsed and unzipped once for the session."""
+def unzipped_fmus(tmp_path_factory, directory: Path, suffix: str) -> dict[str, FmuFiles]:
+    """Both FMUs of ``directory``, each parsed and unzipped into a temporary folder
+    ``<model_id>_<suffix>``."""
     out = {}
     for model_id in FMU_IDS:
-        path = fmu_path(model_id)
-        unzipdir = tmp_path_factory.mktemp(f"{model_id}_unzipped")
+        path = fmu_path(model_id, directory)
+        unzipdir = tmp_path_factory.mktemp(f"{model_id}_{suffix}")
         extract(str(path), str(unzipdir))
         out[model_id] = FmuFiles(model_id, path, unzipdir, read_model_description(str(path)))
     return out
+
+
+def closing_factory(cls):
+    """The body of a factory fixture: yields ``make(*args, **kwargs)``, which returns a new
+    ``cls(*args, **kwargs)``, and closes every instance it made, last first, at teardown."""
+    made = []
+
+    def make(*args, **kwargs):
+        inst = cls(*args, **kwargs)
+        made.append(inst)
+        return inst
+
+    yield make
+    for inst in reversed(made):
+        inst.close()
+
+
+@pytest.fixture(scope="session")
+def fmus(tmp_path_factory) -> dict[str, FmuFiles]:
+    """Both FMUs, each parsed and unzipped once for the session."""
+    return unzipped_fmus(tmp_path_factory, FMU_DIR, "unzipped")
 
 
 @pytest.fixture(scope="session")
@@ -515,17 +549,9 @@ def any_fmu(request, fmus) -> FmuFiles:
 
 @pytest.fixture
 def new_instance():
-    """Factory ``new_instance(fmu, name=..., unzipdir=...)``; every instance is freed afterwards."""
-    made: list[Instance] = []
-
-    def make(fmu: FmuFiles, name: str = "inst", unzipdir: Path | None = None) -> Instance:
-        inst = Instance(fmu, name=name, unzipdir=unzipdir)
-        made.append(inst)
-        return inst
-
-    yield make
-    for inst in reversed(made):
-        inst.close()
+    """Factory ``new_instance(fmu, name=..., unzipdir=...)`` of :class:`Instance`; every
+    instance is freed afterwards."""
+    yield from closing_factory(Instance)
 
 
 @pytest.fixture
@@ -565,6 +591,31 @@ def input_values(fmu, k: int) -> dict:
         frac = ((k * 7 + i * 3) % 10) / 10.0
         values[name] = lo + (hi - lo) * frac
     return values
+
+
+#: (model_id, variable, value, words of the refusal): a value outside the variable's declared
+#: [min, max], which the setter of either standard refuses.
+OUT_OF_RANGE = [
+    (PLANT, "soc_init", 1.5, "above the maximum"),
+    (PLANT, "soc_init", -0.1, "below the minimum"),
+    (PLANT, "h_internal", 0.0, "below the minimum"),
+    (PLANT, "driver_mode", 2, "above the maximum"),
+    (PLANT, "grade", 0.7, "above the maximum"),
+    (HCU, "style_fixed", 1.5, "above the maximum"),
+    (HCU, "strategy", 3, "above the maximum"),
+    (HCU, "pcs_soc_grid", 1, "below the minimum"),
+    (HCU, "pedal_acc", -0.5, "below the minimum"),
+]
+
+
+def bad_data_file(fmu, tmp_path: Path, old: str, new: str) -> Path:
+    """A copy of the FMU's default data file in ``tmp_path`` with the text ``old``, which must
+    occur exactly once, replaced by ``new``."""
+    text = (fmu.unzipdir / "resources" / DEFAULT_DATA_FILE).read_text(encoding="utf-8")
+    assert text.count(old) == 1, f"{old!r} must occur once in {DEFAULT_DATA_FILE}"
+    path = tmp_path / "bad vehicle.toml"
+    path.write_text(text.replace(old, new), encoding="utf-8")
+    return path
 
 
 def observe(inst) -> tuple:

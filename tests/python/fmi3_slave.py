@@ -12,11 +12,10 @@ from __future__ import annotations
 
 import ctypes
 from ctypes import byref, c_bool, c_char_p, c_double, c_int32, c_size_t, c_uint, c_void_p
-from pathlib import Path
 
 from fmpy.fmi3 import FMU3Slave, fmi3FMUState, fmi3IntermediateUpdateCallback, fmi3LogMessageCallback
 
-from conftest import LogCapture, LogRecord
+from conftest import LogCapture, LogRecord, SlaveInstance
 
 FMI2_KIND = {"Float64": "Real", "Int32": "Integer", "Boolean": "Boolean", "String": "String"}
 
@@ -88,29 +87,12 @@ def vr_array(vrs):
     return (c_uint * len(vrs))(*vrs)
 
 
-class Instance3:
+class Instance3(SlaveInstance):
     """One instance of an FMI 3.0 FMU (a conftest ``FmuFiles``), called through ctypes."""
 
     def __init__(self, fmu, name: str = "inst3") -> None:
-        self.fmu = fmu
-        self.name = name
-        self.log = LogCapture()
+        super().__init__(fmu, name, FMU3Slave)
         _CAPTURES[self.log.env_id] = self.log
-        self.slave = FMU3Slave(
-            guid=fmu.guid,
-            unzipDirectory=str(fmu.unzipdir),
-            modelIdentifier=fmu.md.coSimulation.modelIdentifier,
-            instanceName=name,
-        )
-        self.time = 0.0
-        self._closed = False
-
-    def raw(self, function: str, *args) -> int:
-        return self.slave._functions[function](*args)
-
-    @property
-    def c(self):
-        return self.slave.component
 
     def instantiate(self, token="default", name="default", resources="default", logging_on=False,
                     event_mode_used=False, required=()) -> bool:
@@ -120,7 +102,7 @@ class Instance3:
         if name == "default":
             name = self.name
         if resources == "default":
-            resources = str(Path(self.fmu.unzipdir) / "resources") + "/"
+            resources = str(self.unzipdir / "resources") + "/"
         enc = lambda s: s.encode("utf-8") if s is not None else None  # noqa: E731
         self.slave.component = self.raw(
             "fmi3InstantiateCoSimulation", enc(name), enc(token), enc(resources), False, logging_on,
@@ -196,11 +178,7 @@ class Instance3:
         status = self.raw("fmi3DeserializeFMUState", self.c, buffer, len(blob), byref(state))
         return status, state
 
-    def close(self) -> None:
-        if self._closed:
-            return
-        self._closed = True
+    def free_instance(self) -> None:
         if self.c is not None:
             self.raw("fmi3FreeInstance", self.c)
             self.slave.component = None
-        self.slave.freeLibrary()

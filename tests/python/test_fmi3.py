@@ -10,11 +10,10 @@ import zipfile
 from ctypes import byref, c_char_p
 
 import pytest
-from fmpy import extract, read_model_description
 from fmpy.validation import validate_fmu
 
 import twin
-from conftest import FMU_DIR, FMU_IDS, REPO, FmuFiles
+from conftest import FMU_DIR, FMU_IDS, REPO, closing_factory, fmu_path, unzipped_fmus
 from fmi3_slave import FMI2_KIND, Instance3
 
 FMI3_DIR = FMU_DIR / "fmi3"
@@ -24,21 +23,14 @@ HEVSIM = REPO / "target" / "release" / "hevsim"
 
 
 def fmi3_path(model_id):
-    path = FMI3_DIR / f"{model_id}.fmu"
-    if not path.is_file():
-        pytest.fail(f"{path} does not exist: run scripts/build-fmus", pytrace=False)
-    return path
+    """The built FMI 3.0 FMU archive; fails the calling test when it is missing."""
+    return fmu_path(model_id, FMI3_DIR)
 
 
 @pytest.fixture(scope="session")
 def fmus3(tmp_path_factory):
-    out = {}
-    for model_id in FMU_IDS:
-        path = fmi3_path(model_id)
-        unzipdir = tmp_path_factory.mktemp(f"{model_id}_fmi3")
-        extract(str(path), str(unzipdir))
-        out[model_id] = FmuFiles(model_id, path, unzipdir, read_model_description(str(path)))
-    return out
+    """Both FMI 3.0 FMUs, each parsed and unzipped once for the session."""
+    return unzipped_fmus(tmp_path_factory, FMI3_DIR, "fmi3")
 
 
 @pytest.fixture(params=FMU_IDS)
@@ -48,16 +40,8 @@ def fmu3(request, fmus3):
 
 @pytest.fixture
 def new3():
-    made = []
-
-    def make(fmu, name="inst3"):
-        inst = Instance3(fmu, name)
-        made.append(inst)
-        return inst
-
-    yield make
-    for inst in reversed(made):
-        inst.close()
+    """Factory ``new3(fmu, name=...)`` of :class:`Instance3`; every instance is freed afterwards."""
+    yield from closing_factory(Instance3)
 
 
 @pytest.mark.parametrize("model_id", FMU_IDS)

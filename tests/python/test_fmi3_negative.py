@@ -20,7 +20,7 @@ from ctypes import POINTER, byref, c_bool, c_char_p, c_double, c_int32, c_size_t
 import pytest
 from fmpy.fmi3 import fmi3FMUState
 
-from conftest import DEFAULT_DATA_FILE, FAILED, HCU, PLANT, run_python
+from conftest import FAILED, HCU, OUT_OF_RANGE, PLANT, bad_data_file, run_python
 from conftest import expect_error as expect_logged_error
 from fmi3_slave import LOG_MESSAGE, vr_array
 from test_fmi3 import fmu3, fmus3, new3  # noqa: F401  (fixtures)
@@ -259,17 +259,7 @@ def test_value_reference_of_the_wrong_type(new3, fmu3, function, role, actual): 
 
 @pytest.mark.parametrize(
     "model_id, name, value, words",
-    [
-        (PLANT, "soc_init", 1.5, "above the maximum"),
-        (PLANT, "soc_init", -0.1, "below the minimum"),
-        (PLANT, "h_internal", 0.0, "below the minimum"),
-        (PLANT, "driver_mode", 2, "above the maximum"),
-        (PLANT, "grade", 0.7, "above the maximum"),
-        (HCU, "style_fixed", 1.5, "above the maximum"),
-        (HCU, "strategy", 3, "above the maximum"),
-        (HCU, "pcs_soc_grid", 1, "below the minimum"),
-        (HCU, "pedal_acc", -0.5, "below the minimum"),
-    ],
+    OUT_OF_RANGE,
 )
 def test_value_outside_the_declared_range_changes_nothing(new3, fmus3, model_id, name, value, words):  # noqa: F811
     inst = new3(fmus3[model_id])
@@ -406,14 +396,6 @@ def fails_initialisation(inst, *fragments, **params):
     inst.initialize(stop=1.0)
     still_usable(inst)
     return record
-
-
-def bad_data_file(fmu, tmp_path, old, new):
-    text = (fmu.unzipdir / "resources" / DEFAULT_DATA_FILE).read_text(encoding="utf-8")
-    assert text.count(old) == 1, f"{old!r} must occur once in {DEFAULT_DATA_FILE}"
-    path = tmp_path / "bad vehicle.toml"
-    path.write_text(text.replace(old, new), encoding="utf-8")
-    return path
 
 
 def test_missing_param_file(new3, fmu3, tmp_path):  # noqa: F811

@@ -36,14 +36,15 @@ import pytest
 from fmpy.fmi1 import FMICallException
 
 from conftest import (
-    DEFAULT_DATA_FILE,
     ERROR,
     FAILED,
     HCU,
     LAST_SUCCESSFUL_TIME,
     MODEL_EXCHANGE,
     OK,
+    OUT_OF_RANGE,
     PLANT,
+    bad_data_file,
     expect_error,
     run_python,
 )
@@ -394,17 +395,7 @@ def test_setting_a_fixed_parameter_after_initialisation(running):
 
 @pytest.mark.parametrize(
     "model_id, name, value, words",
-    [
-        (PLANT, "soc_init", 1.5, "above the maximum"),
-        (PLANT, "soc_init", -0.1, "below the minimum"),
-        (PLANT, "h_internal", 0.0, "below the minimum"),
-        (PLANT, "driver_mode", 2, "above the maximum"),
-        (PLANT, "grade", 0.7, "above the maximum"),
-        (HCU, "style_fixed", 1.5, "above the maximum"),
-        (HCU, "strategy", 3, "above the maximum"),
-        (HCU, "pcs_soc_grid", 1, "below the minimum"),
-        (HCU, "pedal_acc", -0.5, "below the minimum"),
-    ],
+    OUT_OF_RANGE,
 )
 def test_value_outside_the_declared_range_is_refused_by_the_setter(new_instance, fmus, model_id, name, value, words):
     inst = new_instance(fmus[model_id])
@@ -489,14 +480,6 @@ def test_format_directives_in_a_message_are_logged_literally(new_instance, any_f
     weird = tmp_path / "100%s%n%d%x%%.toml"
     record = fails_initialisation(new_instance(any_fmu), str(weird), param_file=str(weird))
     assert "%s%n%d%x%%" in record.message
-
-
-def bad_data_file(fmu, tmp_path, old, new):
-    text = (fmu.unzipdir / "resources" / DEFAULT_DATA_FILE).read_text(encoding="utf-8")
-    assert text.count(old) == 1, f"{old!r} must occur once in {DEFAULT_DATA_FILE}"
-    path = tmp_path / "bad vehicle.toml"
-    path.write_text(text.replace(old, new), encoding="utf-8")
-    return path
 
 
 def test_param_file_with_a_wrong_unit(new_instance, any_fmu, tmp_path):
