@@ -278,8 +278,11 @@ class SlaveInstance:
     """What an FMU instance of either standard has: an fmpy slave of ``slave_class``
     (``FMU2Slave`` or ``FMU3Slave``) whose shared library is loaded from ``unzipdir`` (default:
     the FMU's session copy), its own :class:`LogCapture`, the communication point the test has
-    stepped to (``time``), raw calls, and :meth:`close`. A subclass frees the instance in
-    :meth:`free_instance`."""
+    stepped to (``time``), raw calls, :meth:`free_instance` and :meth:`close`. A subclass
+    names its standard's ``FREE_INSTANCE`` function."""
+
+    #: The FMI function that frees an instance (fmi2FreeInstance or fmi3FreeInstance).
+    FREE_INSTANCE = ""
 
     def __init__(self, fmu: FmuFiles, name: str, slave_class, unzipdir: Path | None = None) -> None:
         self.fmu = fmu
@@ -304,7 +307,10 @@ class SlaveInstance:
         return self.slave.component
 
     def free_instance(self) -> None:
-        raise NotImplementedError
+        """Frees the FMU instance, if there is one; the library stays loaded."""
+        if self.c is not None:
+            self.raw(self.FREE_INSTANCE, self.c)
+            self.slave.component = None
 
     def close(self) -> None:
         """Frees the instance (if any) and unloads the library; a second call does nothing."""
@@ -321,6 +327,8 @@ class Instance(SlaveInstance):
     The shared library is loaded from ``unzipdir`` (default: the FMU's session copy); the
     callbacks struct lives as long as this object.
     """
+
+    FREE_INSTANCE = "fmi2FreeInstance"
 
     def __init__(self, fmu: FmuFiles, name: str = "inst", unzipdir: Path | None = None) -> None:
         super().__init__(fmu, name, FMU2Slave, unzipdir)
@@ -372,6 +380,15 @@ class Instance(SlaveInstance):
 
     def exit_init(self) -> None:
         assert self.raw("fmi2ExitInitializationMode", self.c) == OK, self.log.text()
+
+    def exit_init_status(self, start: float = 0.0, stop: float | None = 1.0) -> int:
+        """Sets up the experiment and enters initialisation mode (both must succeed), clears
+        the log, and returns the raw status of fmi2ExitInitializationMode: for tests of an
+        initialisation the FMU must refuse."""
+        self.setup(start, stop)
+        self.enter_init()
+        self.log.clear()
+        return self.raw("fmi2ExitInitializationMode", self.c)
 
     def initialize(self, start: float = 0.0, stop: float | None = None, **values) -> "Instance":
         """Instantiate (if not yet), set parameters/inputs, setup, enter and exit init."""
@@ -484,13 +501,6 @@ class Instance(SlaveInstance):
         buffer = ctypes.create_string_buffer(blob, len(blob))
         status = self.raw("fmi2DeSerializeFMUstate", self.c, buffer, len(blob), byref(state))
         return status, state
-
-    # -- teardown -----------------------------------------------------------------------------
-
-    def free_instance(self) -> None:
-        if self.c is not None:
-            self.slave.fmi2FreeInstance(self.c)
-            self.slave.component = None
 
 
 # --------------------------------------------------------------------------------------------

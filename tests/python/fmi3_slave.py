@@ -90,6 +90,8 @@ def vr_array(vrs):
 class Instance3(SlaveInstance):
     """One instance of an FMI 3.0 FMU (a conftest ``FmuFiles``), called through ctypes."""
 
+    FREE_INSTANCE = "fmi3FreeInstance"
+
     def __init__(self, fmu, name: str = "inst3") -> None:
         super().__init__(fmu, name, FMU3Slave)
         _CAPTURES[self.log.env_id] = self.log
@@ -177,8 +179,3 @@ class Instance3(SlaveInstance):
         buffer = (ctypes.c_uint8 * len(blob)).from_buffer_copy(blob)
         status = self.raw("fmi3DeserializeFMUState", self.c, buffer, len(blob), byref(state))
         return status, state
-
-    def free_instance(self) -> None:
-        if self.c is not None:
-            self.raw("fmi3FreeInstance", self.c)
-            self.slave.component = None

@@ -49,9 +49,7 @@ def test_strategy_2_without_a_cycle_fails_initialisation_with_the_reason(new_ins
         inst = new_instance(hcu)
         assert inst.instantiate(logging_on=True)
         inst.set(strategy=2, pcs_cycle_file=path)
-        inst.setup(0.0, None)
-        inst.enter_init()
-        expect_error(inst.raw("fmi2ExitInitializationMode", inst.c), inst.log, "pcs_cycle_file", fragment)
+        expect_error(inst.exit_init_status(stop=None), inst.log, "pcs_cycle_file", fragment)
 
 
 def test_strategy_2_with_an_oversized_grid_fails_initialisation_cleanly(new_instance, hcu):
@@ -60,9 +58,7 @@ def test_strategy_2_with_an_oversized_grid_fails_initialisation_cleanly(new_inst
     inst = new_instance(hcu)
     assert inst.instantiate(logging_on=True)
     inst.set(strategy=2, pcs_cycle_file=str(REPO / "cycles" / "wltc_3b_twice.csv"), pcs_soc_grid=65536)
-    inst.setup(0.0, None)
-    inst.enter_init()
-    expect_error(inst.raw("fmi2ExitInitializationMode", inst.c), inst.log, "PCS", "1 GiB")
+    expect_error(inst.exit_init_status(stop=None), inst.log, "PCS", "1 GiB")
 
 
 def test_strategy_2_plans_at_initialisation(new_instance, hcu):

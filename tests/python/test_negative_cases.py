@@ -457,10 +457,7 @@ def fails_initialisation(inst, *fragments, **params):
     instance then refuses to step and recovers with fmi2Reset."""
     assert inst.instantiate()
     inst.set(**params)
-    inst.setup(0.0, 1.0)
-    inst.enter_init()
-    inst.log.clear()
-    status = inst.raw("fmi2ExitInitializationMode", inst.c)
+    status = inst.exit_init_status()
     record = expect_error(status, inst.log, "fmi2ExitInitializationMode", *fragments)
     assert inst.do_step(0.0, 0.1) in FAILED
     assert inst.raw("fmi2Reset", inst.c) == OK

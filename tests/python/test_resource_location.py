@@ -80,10 +80,7 @@ def test_empty_resource_folder_fails_initialisation_naming_the_data_file(new_ins
     empty.mkdir()
     inst = new_instance(any_fmu)
     assert inst.instantiate(resource_uri=empty.as_uri()), inst.log.text()
-    inst.setup(0.0, 1.0)
-    inst.enter_init()
-    inst.log.clear()
-    status = inst.raw("fmi2ExitInitializationMode", inst.c)
+    status = inst.exit_init_status()
     record = expect_error(status, inst.log, DEFAULT_DATA_FILE)
     assert str(empty) in record.message
     # Not initialised: stepping is refused, and fmi2Reset recovers the instance.
@@ -101,10 +98,7 @@ def test_unusable_resource_location_fails_at_initialisation(new_instance, any_fm
     but initialisation needs the default data file and must say why it cannot have it."""
     inst = new_instance(any_fmu)
     assert inst.instantiate(resource_uri=uri), inst.log.text()
-    inst.setup(0.0, 1.0)
-    inst.enter_init()
-    inst.log.clear()
-    status = inst.raw("fmi2ExitInitializationMode", inst.c)
+    status = inst.exit_init_status()
     expect_error(status, inst.log, "fmi2ExitInitializationMode", DEFAULT_DATA_FILE)
 
 
