@@ -190,18 +190,28 @@ class LogCapture:
         return "\n".join(f"[{r.status} {r.category}] {r.message}" for r in self.records)
 
 
+#: Every capture a logger callback may route to, by env_id (both standards).
 _CAPTURES: dict[int, LogCapture] = {}
 
 
-def _dispatch(env, instance_name, status, category, message) -> None:
-    def text(b):
-        return b.decode("utf-8", errors="replace") if b is not None else ""
+def decoded(text: bytes | None) -> str:
+    """A C string from a logger callback as text ("" for NULL)."""
+    return text.decode("utf-8", errors="replace") if text is not None else ""
 
+
+def record_message(env, instance_name, status, category, message) -> bool:
+    """Appends a logged message to the :class:`LogCapture` whose ``env_id`` is ``env``; False
+    (nothing recorded) when there is no such capture."""
     capture = _CAPTURES.get(env) if env is not None else None
     if capture is None:
+        return False
+    capture.records.append(LogRecord(decoded(instance_name), status, decoded(category), decoded(message)))
+    return True
+
+
+def _dispatch(env, instance_name, status, category, message) -> None:
+    if not record_message(env, instance_name, status, category, message):
         printLogMessage(env, instance_name, status, category, message)
-        return
-    capture.records.append(LogRecord(text(instance_name), status, text(category), text(message)))
 
 
 #: The single logger thunk of the process; never freed (see the module docstring).
@@ -277,7 +287,8 @@ def _vr_array(vrs):
 class SlaveInstance:
     """What an FMU instance of either standard has: an fmpy slave of ``slave_class``
     (``FMU2Slave`` or ``FMU3Slave``) whose shared library is loaded from ``unzipdir`` (default:
-    the FMU's session copy), its own :class:`LogCapture`, the communication point the test has
+    the FMU's session copy), its own :class:`LogCapture` (which the logger callbacks route its
+    messages to by ``env_id``), the communication point the test has
     stepped to (``time``), raw calls, :meth:`free_instance` and :meth:`close`. A subclass
     names its standard's ``FREE_INSTANCE`` function."""
 
@@ -289,6 +300,7 @@ class SlaveInstance:
         self.name = name
         self.unzipdir = Path(unzipdir or fmu.unzipdir)
         self.log = LogCapture()
+        _CAPTURES[self.log.env_id] = self.log
         self.slave = slave_class(
             guid=fmu.guid,
             unzipDirectory=str(self.unzipdir),

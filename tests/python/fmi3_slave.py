@@ -15,7 +15,7 @@ from ctypes import byref, c_bool, c_char_p, c_double, c_int32, c_size_t, c_uint,
 
 from fmpy.fmi3 import FMU3Slave, fmi3FMUState, fmi3IntermediateUpdateCallback, fmi3LogMessageCallback
 
-from conftest import LogCapture, LogRecord, SlaveInstance
+from conftest import SlaveInstance, decoded, record_message
 
 FMI2_KIND = {"Float64": "Real", "Int32": "Integer", "Boolean": "Boolean", "String": "String"}
 
@@ -62,18 +62,9 @@ class FMU3AsFMU2(FMU3Slave):
 # Raw FMI 3.0 instances with a log capture
 # --------------------------------------------------------------------------------------------
 
-_CAPTURES: dict[int, LogCapture] = {}
-
-
 def _dispatch(env, status, category, message) -> None:
-    def text(b):
-        return b.decode("utf-8", errors="replace") if b is not None else ""
-
-    capture = _CAPTURES.get(env) if env is not None else None
-    if capture is None:
-        print(f"[{status}] {text(message)}")
-        return
-    capture.records.append(LogRecord("", status, text(category), text(message)))
+    if not record_message(env, None, status, category, message):
+        print(f"[{status}] {decoded(message)}")
 
 
 #: The single logMessage thunk of the process; never freed.
@@ -94,7 +85,6 @@ class Instance3(SlaveInstance):
 
     def __init__(self, fmu, name: str = "inst3") -> None:
         super().__init__(fmu, name, FMU3Slave)
-        _CAPTURES[self.log.env_id] = self.log
 
     def instantiate(self, token="default", name="default", resources="default", logging_on=False,
                     event_mode_used=False, required=()) -> bool:
