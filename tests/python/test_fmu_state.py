@@ -212,13 +212,20 @@ def reforged(blob: bytes, old: float, new: float) -> bytes:
     return body + struct.pack("<I", zlib.crc32(body))
 
 
-def test_reforged_state_with_valid_values_is_accepted(new_instance, any_fmu):
-    """Control for the tests below: re-checksumming alone does not make a blob invalid, and
-    the values they replace (an input, the time) occur in the blob."""
-    inst = new_instance(any_fmu).initialize()
+def stepped_with_a_known_input(new_instance, fmu) -> tuple:
+    """An initialised instance whose first Real input is 0.123456789, after one step of
+    0.125 s, and that input's name: the run whose serialised state the tests below reforge."""
+    inst = new_instance(fmu).initialize()
     name = inst.fmu.names("input", "Real")[0]
     inst.set(**{name: 0.123456789})
     inst.step(0.125)
+    return inst, name
+
+
+def test_reforged_state_with_valid_values_is_accepted(new_instance, any_fmu):
+    """Control for the tests below: re-checksumming alone does not make a blob invalid, and
+    the values they replace (an input, the time) occur in the blob."""
+    inst, name = stepped_with_a_known_input(new_instance, any_fmu)
     blob = inst.serialize(inst.get_state())
     status, state = inst.deserialize_status(reforged(reforged(blob, 0.123456789, 0.25), 0.125, 0.375))
     assert status == OK, inst.log.text()
@@ -241,10 +248,7 @@ def restore_and_step(inst, blob: bytes, t: float, h: float) -> int:
 
 
 def test_restored_non_finite_input_is_refused(new_instance, any_fmu):
-    inst = new_instance(any_fmu).initialize()
-    name = inst.fmu.names("input", "Real")[0]
-    inst.set(**{name: 0.123456789})
-    inst.step(0.125)
+    inst, name = stepped_with_a_known_input(new_instance, any_fmu)
     blob = reforged(inst.serialize(inst.get_state()), 0.123456789, math.nan)
     status = restore_and_step(inst, blob, 0.125, 0.125)
     if status not in FAILED:
@@ -253,8 +257,7 @@ def test_restored_non_finite_input_is_refused(new_instance, any_fmu):
 
 
 def test_restored_non_finite_time_is_refused(new_instance, any_fmu):
-    inst = new_instance(any_fmu).initialize()
-    inst.step(0.125)
+    inst, _ = stepped_with_a_known_input(new_instance, any_fmu)
     blob = reforged(inst.serialize(inst.get_state()), 0.125, math.nan)
     status = restore_and_step(inst, blob, 123.0, 0.1)
     if status not in FAILED:
