@@ -17,19 +17,24 @@ import pytest
 
 from conftest import HCU_OUTPUTS, N_ROWS, PLANT_OUTPUTS, STOP, hcu_input, plant_input, run_hcu, run_plant
 
-def test_plant_run_has_the_time_grid_and_all_contract_outputs(plant):
-    result = run_plant(plant)
-    assert set(PLANT_OUTPUTS) <= set(result.dtype.names)
+
+def assert_time_grid_and_outputs(result, outputs):
+    """The result has a column for every name of ``outputs`` and a row at each of the N_ROWS
+    output times 0, 0.1, ..., STOP."""
+    assert set(outputs) <= set(result.dtype.names)
     assert len(result) == N_ROWS
     np.testing.assert_allclose(result["time"], np.linspace(0.0, STOP, N_ROWS), atol=1e-12)
+
+
+def test_plant_run_has_the_time_grid_and_all_contract_outputs(plant):
+    result = run_plant(plant)
+    assert_time_grid_and_outputs(result, PLANT_OUTPUTS)
     assert result["clutch_locked"].dtype == np.bool_
 
 
 def test_hcu_run_has_the_time_grid_and_all_contract_outputs(hcu):
     result = run_hcu(hcu)
-    assert set(HCU_OUTPUTS) <= set(result.dtype.names)
-    assert len(result) == N_ROWS
-    np.testing.assert_allclose(result["time"], np.linspace(0.0, STOP, N_ROWS), atol=1e-12)
+    assert_time_grid_and_outputs(result, HCU_OUTPUTS)
     assert result["mode"].dtype.kind == "i"
     assert result["ice_on"].dtype == np.bool_
 
