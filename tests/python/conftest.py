@@ -26,6 +26,7 @@ way fmpy prints them.
 
 from __future__ import annotations
 
+import ast
 import ctypes
 import itertools
 import shutil
@@ -593,6 +594,21 @@ def run_python(code: str, timeout: float = 60.0) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=timeout, cwd=str(REPO)
     )
+
+
+def run_surviving(code: str) -> str:
+    """The stdout and stderr of ``code`` run by :func:`run_python`; it must exit with 0 and
+    print ``SURVIVED`` (which the scripts print after the calls that could crash them)."""
+    proc = run_python(code)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out
+    assert "SURVIVED" in out
+    return out
+
+
+def printed_value(out: str, label: str):
+    """The Python literal that ``out`` printed after ``<label> -> `` on the same line."""
+    return ast.literal_eval(out.split(f"{label} -> ", 1)[1].splitlines()[0])
 
 
 # --------------------------------------------------------------------------------------------

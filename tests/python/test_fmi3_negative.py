@@ -11,7 +11,6 @@ Not applicable to 3.0 (2.0 only): fmuType, the callback struct, fmi2CancelStep,
 fmi2Get*Status, fmi2SetRealInputDerivatives.
 """
 
-import ast
 import ctypes
 import math
 import textwrap
@@ -20,7 +19,7 @@ from ctypes import POINTER, byref, c_bool, c_char_p, c_double, c_int32, c_size_t
 import pytest
 from fmpy.fmi3 import fmi3FMUState
 
-from conftest import FAILED, HCU, OUT_OF_RANGE, PLANT, bad_data_file, run_python
+from conftest import FAILED, HCU, OUT_OF_RANGE, PLANT, bad_data_file, printed_value, run_surviving
 from conftest import expect_error as expect_logged_error
 from fmi3_slave import LOG_MESSAGE, vr_array
 from test_fmi3 import fmu3, fmus3, new3  # noqa: F401  (fixtures)
@@ -578,11 +577,8 @@ def test_a_null_instance_is_an_error_not_a_crash(fmu3):
         print("SURVIVED")
         """
     )
-    proc = run_python(code)
-    out = proc.stdout + proc.stderr
-    assert proc.returncode == 0, out
-    statuses = ast.literal_eval(out.split("null instance -> ", 1)[1].splitlines()[0])
+    out = run_surviving(code)
+    statuses = printed_value(out, "null instance")
     assert len(statuses) == 75 - 5
     assert {name for name, status in statuses.items() if status != ERROR} == set(), statuses
     assert "no logMessage -> True 3" in out, "instantiated without a callback; a step before initialisation is refused"
-    assert "SURVIVED" in out

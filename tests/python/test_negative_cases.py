@@ -27,7 +27,6 @@ Cases (one test function each, most run on both FMUs):
   fmi2SetRealInputDerivatives, fmi2GetRealOutputDerivatives; status query of unknown kind
 """
 
-import ast
 import ctypes
 import textwrap
 from ctypes import byref, c_char_p, c_double, c_int, c_uint
@@ -46,7 +45,8 @@ from conftest import (
     PLANT,
     bad_data_file,
     expect_error,
-    run_python,
+    printed_value,
+    run_surviving,
 )
 
 # A Real input, an Integer and a Real fixed parameter, a Real output and a Boolean of each FMU.
@@ -185,14 +185,11 @@ def test_null_callbacks_null_logger_and_null_component_do_not_crash(any_fmu):
         print("SURVIVED")
         """
     )
-    proc = run_python(code)
-    out = proc.stdout + proc.stderr
-    assert proc.returncode == 0, out
+    out = run_surviving(code)
     assert "null callbacks -> None" in out
     assert "null logger -> None" in out
-    statuses = ast.literal_eval(out.split("null component -> ", 1)[1].splitlines()[0])
+    statuses = printed_value(out, "null component")
     assert statuses and all(s == ERROR for s in statuses), statuses
-    assert "SURVIVED" in out
 
 
 # ---------------------------------------------------------------------------------------------
