@@ -235,31 +235,30 @@ def test_reforged_state_with_valid_values_is_accepted(new_instance, any_fmu):
     assert inst.do_step(0.375, 0.125) == OK
 
 
-def restore_and_step(inst, blob: bytes, t: float, h: float) -> int:
-    """With a cleared log: the status of deserialising ``blob``, then (if that passed) of
-    setting the state, then (if that passed) of a step from ``t`` by ``h``."""
+def refused_restore(inst, old: float, new: float, t: float, h: float, what: str) -> int:
+    """Reforges the instance's current state (``old`` -> ``new``), then, with a cleared log,
+    deserialises it, sets it and steps from ``t`` by ``h``, each only if the one before
+    passed; returns the status of the first that failed, and raises
+    :class:`InvalidStateAccepted` (saying ``what`` happened) if none did."""
+    blob = reforged(inst.serialize(inst.get_state()), old, new)
     inst.log.clear()
     status, state = inst.deserialize_status(blob)
     if status == OK:
         status = inst.set_state_status(state)
     if status == OK:
         status = inst.do_step(t, h)
+    if status not in FAILED:
+        raise InvalidStateAccepted(f"{what}: status {status}")
     return status
 
 
 def test_restored_non_finite_input_is_refused(new_instance, any_fmu):
     inst, name = stepped_with_a_known_input(new_instance, any_fmu)
-    blob = reforged(inst.serialize(inst.get_state()), 0.123456789, math.nan)
-    status = restore_and_step(inst, blob, 0.125, 0.125)
-    if status not in FAILED:
-        raise InvalidStateAccepted(f"{name} = NaN restored and stepped: status {status}")
+    status = refused_restore(inst, 0.123456789, math.nan, 0.125, 0.125, f"{name} = NaN restored and stepped")
     expect_error(status, inst.log, "finite")
 
 
 def test_restored_non_finite_time_is_refused(new_instance, any_fmu):
     inst, _ = stepped_with_a_known_input(new_instance, any_fmu)
-    blob = reforged(inst.serialize(inst.get_state()), 0.125, math.nan)
-    status = restore_and_step(inst, blob, 123.0, 0.1)
-    if status not in FAILED:
-        raise InvalidStateAccepted(f"time = NaN restored, then a step from t = 123 accepted: status {status}")
+    refused_restore(inst, 0.125, math.nan, 123.0, 0.1, "time = NaN restored, then a step from t = 123 accepted")
     assert inst.log.errors(), "the refusal must be logged"
