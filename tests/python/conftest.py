@@ -288,10 +288,10 @@ def _vr_array(vrs):
 class SlaveInstance:
     """What an FMU instance of either standard has: an fmpy slave of ``slave_class``
     (``FMU2Slave`` or ``FMU3Slave``) whose shared library is loaded from ``unzipdir`` (default:
-    the FMU's session copy), its own :class:`LogCapture` (which the logger callbacks route its
-    messages to by ``env_id``), the communication point the test has
-    stepped to (``time``), raw calls, :meth:`free_instance` and :meth:`close`. A subclass
-    names its standard's ``FREE_INSTANCE`` function."""
+    the FMU's session copy), its own :class:`LogCapture` (the logger callbacks route its
+    messages to it by ``env_id``), the communication point the test has stepped to (``time``),
+    raw calls, :meth:`free_instance` and :meth:`close`. A subclass names its standard's
+    ``FREE_INSTANCE`` function."""
 
     #: The FMI function that frees an instance (fmi2FreeInstance or fmi3FreeInstance).
     FREE_INSTANCE = ""
