@@ -26,6 +26,7 @@ way fmpy prints them.
 
 from __future__ import annotations
 
+import ast
 import ctypes
 import itertools
 import shutil
@@ -80,17 +81,21 @@ PLANT_PARAMETERS = {
     "temp_ambient": "Real",
     "h_internal": "Real",
 }
-PLANT_INPUTS = {
-    "v_cycle": "Real",
-    "grade": "Real",
-    "pedal_acc_in": "Real",
-    "pedal_brake_in": "Real",
+#: The HCU's commands to the plant: outputs of the HCU and inputs of the plant (SPEC §3).
+COMMANDS = {
     "ice_on": "Boolean",
     "ice_pedal": "Real",
     "eg_torque_dem": "Real",
     "em_torque_dem": "Real",
     "clutch_cmd": "Real",
     "brake_torque_dem": "Real",
+}
+PLANT_INPUTS = {
+    "v_cycle": "Real",
+    "grade": "Real",
+    "pedal_acc_in": "Real",
+    "pedal_brake_in": "Real",
+    **COMMANDS,
 }
 PLANT_OUTPUTS = {
     **{
@@ -117,12 +122,7 @@ HCU_INPUTS = {
     for name in "pedal_acc pedal_brake v_veh a_veh w_ice w_eg w_em soc u_bat i_bat p_bat temp_bat v_limit".split()
 }
 HCU_OUTPUTS = {
-    "ice_on": "Boolean",
-    "ice_pedal": "Real",
-    "eg_torque_dem": "Real",
-    "em_torque_dem": "Real",
-    "clutch_cmd": "Real",
-    "brake_torque_dem": "Real",
+    **COMMANDS,
     "mode": "Integer",
     "ice_state": "Integer",
     "style": "Real",
@@ -136,9 +136,10 @@ CONTRACT = {
 }
 
 
-def fmu_path(model_id: str) -> Path:
-    """The built FMU archive; fails the calling test (never skips) when it is missing."""
-    path = FMU_DIR / f"{model_id}.fmu"
+def fmu_path(model_id: str, directory: Path = FMU_DIR) -> Path:
+    """The built FMU archive in ``directory`` (default: the FMI 2.0 FMUs); fails the calling
+    test (never skips) when it is missing."""
+    path = directory / f"{model_id}.fmu"
     if not path.is_file():
         pytest.fail(f"{path} does not exist: run scripts/build-fmus to build the FMUs", pytrace=False)
     return path
@@ -190,18 +191,28 @@ class LogCapture:
         return "\n".join(f"[{r.status} {r.category}] {r.message}" for r in self.records)
 
 
+#: Every capture a logger callback may route to, by env_id (both standards).
 _CAPTURES: dict[int, LogCapture] = {}
 
 
-def _dispatch(env, instance_name, status, category, message) -> None:
-    def text(b):
-        return b.decode("utf-8", errors="replace") if b is not None else ""
+def decoded(text: bytes | None) -> str:
+    """A C string from a logger callback as text ("" for NULL)."""
+    return text.decode("utf-8", errors="replace") if text is not None else ""
 
+
+def record_message(env, instance_name, status, category, message) -> bool:
+    """Appends a logged message to the :class:`LogCapture` whose ``env_id`` is ``env``; False
+    (nothing recorded) when there is no such capture."""
     capture = _CAPTURES.get(env) if env is not None else None
     if capture is None:
+        return False
+    capture.records.append(LogRecord(decoded(instance_name), status, decoded(category), decoded(message)))
+    return True
+
+
+def _dispatch(env, instance_name, status, category, message) -> None:
+    if not record_message(env, instance_name, status, category, message):
         printLogMessage(env, instance_name, status, category, message)
-        return
-    capture.records.append(LogRecord(text(instance_name), status, text(category), text(message)))
 
 
 #: The single logger thunk of the process; never freed (see the module docstring).
@@ -274,20 +285,24 @@ def _vr_array(vrs):
     return (c_uint * len(vrs))(*vrs)
 
 
-class Instance:
-    """One FMU instance through ``fmpy.fmi2.FMU2Slave``, with its own :class:`LogCapture`.
+class SlaveInstance:
+    """What an FMU instance of either standard has: an fmpy slave of ``slave_class``
+    (``FMU2Slave`` or ``FMU3Slave``) whose shared library is loaded from ``unzipdir`` (default:
+    the FMU's session copy), its own :class:`LogCapture` (the logger callbacks route its
+    messages to it by ``env_id``), the communication point the test has stepped to (``time``),
+    raw calls, :meth:`free_instance` and :meth:`close`. A subclass names its standard's
+    ``FREE_INSTANCE`` function."""
 
-    The shared library is loaded from ``unzipdir`` (default: the FMU's session copy); the
-    callbacks struct lives as long as this object.
-    """
+    #: The FMI function that frees an instance (fmi2FreeInstance or fmi3FreeInstance).
+    FREE_INSTANCE = ""
 
-    def __init__(self, fmu: FmuFiles, name: str = "inst", unzipdir: Path | None = None) -> None:
+    def __init__(self, fmu: FmuFiles, name: str, slave_class, unzipdir: Path | None = None) -> None:
         self.fmu = fmu
         self.name = name
         self.unzipdir = Path(unzipdir or fmu.unzipdir)
         self.log = LogCapture()
-        self.callbacks = make_callbacks(self.log)
-        self.slave = FMU2Slave(
+        _CAPTURES[self.log.env_id] = self.log
+        self.slave = slave_class(
             guid=fmu.guid,
             unzipDirectory=str(self.unzipdir),
             modelIdentifier=fmu.md.coSimulation.modelIdentifier,
@@ -296,8 +311,6 @@ class Instance:
         self.time = 0.0
         self._closed = False
 
-    # -- raw calls ---------------------------------------------------------------------------
-
     def raw(self, function: str, *args) -> int:
         """Calls the FMI function itself (no status check by fmpy); returns its status."""
         return self.slave._functions[function](*args)
@@ -305,6 +318,34 @@ class Instance:
     @property
     def c(self):
         return self.slave.component
+
+    def free_instance(self) -> None:
+        """Frees the FMU instance, if there is one; the library stays loaded."""
+        if self.c is not None:
+            self.raw(self.FREE_INSTANCE, self.c)
+            self.slave.component = None
+
+    def close(self) -> None:
+        """Frees the instance (if any) and unloads the library; a second call does nothing."""
+        if self._closed:
+            return
+        self._closed = True
+        self.free_instance()
+        self.slave.freeLibrary()
+
+
+class Instance(SlaveInstance):
+    """One FMU instance through ``fmpy.fmi2.FMU2Slave``, with its own :class:`LogCapture`.
+
+    The shared library is loaded from ``unzipdir`` (default: the FMU's session copy); the
+    callbacks struct lives as long as this object.
+    """
+
+    FREE_INSTANCE = "fmi2FreeInstance"
+
+    def __init__(self, fmu: FmuFiles, name: str = "inst", unzipdir: Path | None = None) -> None:
+        super().__init__(fmu, name, FMU2Slave, unzipdir)
+        self.callbacks = make_callbacks(self.log)
 
     def instantiate(
         self,
@@ -352,6 +393,15 @@ class Instance:
 
     def exit_init(self) -> None:
         assert self.raw("fmi2ExitInitializationMode", self.c) == OK, self.log.text()
+
+    def exit_init_status(self, start: float = 0.0, stop: float | None = 1.0) -> int:
+        """Sets up the experiment and enters initialisation mode (both must succeed), clears
+        the log, and returns the raw status of fmi2ExitInitializationMode: for tests of an
+        initialisation the FMU must refuse."""
+        self.setup(start, stop)
+        self.enter_init()
+        self.log.clear()
+        return self.raw("fmi2ExitInitializationMode", self.c)
 
     def initialize(self, start: float = 0.0, stop: float | None = None, **values) -> "Instance":
         """Instantiate (if not yet), set parameters/inputs, setup, enter and exit init."""
@@ -465,36 +515,43 @@ class Instance:
         status = self.raw("fmi2DeSerializeFMUstate", self.c, buffer, len(blob), byref(state))
         return status, state
 
-    # -- teardown -----------------------------------------------------------------------------
-
-    def free_instance(self) -> None:
-        if self.c is not None:
-            self.slave.fmi2FreeInstance(self.c)
-            self.slave.component = None
-
-    def close(self) -> None:
-        if self._closed:
-            return
-        self._closed = True
-        self.free_instance()
-        self.slave.freeLibrary()
-
 
 # --------------------------------------------------------------------------------------------
 # Fixtures
 # --------------------------------------------------------------------------------------------
 
 
-@pytest.fixture(scope="session")
-def fmus(tmp_path_factory) -> dict[str, FmuFiles]:
-    """Both FMUs, each parsed and unzipped once for the session."""
+def unzipped_fmus(tmp_path_factory, directory: Path, suffix: str) -> dict[str, FmuFiles]:
+    """Both FMUs of ``directory``, each parsed and unzipped into a temporary folder
+    ``<model_id>_<suffix>``."""
     out = {}
     for model_id in FMU_IDS:
-        path = fmu_path(model_id)
-        unzipdir = tmp_path_factory.mktemp(f"{model_id}_unzipped")
+        path = fmu_path(model_id, directory)
+        unzipdir = tmp_path_factory.mktemp(f"{model_id}_{suffix}")
         extract(str(path), str(unzipdir))
         out[model_id] = FmuFiles(model_id, path, unzipdir, read_model_description(str(path)))
     return out
+
+
+def closing_factory(cls):
+    """The body of a factory fixture: yields ``make(*args, **kwargs)``, which returns a new
+    ``cls(*args, **kwargs)``, and closes every instance it made, last first, at teardown."""
+    made = []
+
+    def make(*args, **kwargs):
+        inst = cls(*args, **kwargs)
+        made.append(inst)
+        return inst
+
+    yield make
+    for inst in reversed(made):
+        inst.close()
+
+
+@pytest.fixture(scope="session")
+def fmus(tmp_path_factory) -> dict[str, FmuFiles]:
+    """Both FMUs, each parsed and unzipped once for the session."""
+    return unzipped_fmus(tmp_path_factory, FMU_DIR, "unzipped")
 
 
 @pytest.fixture(scope="session")
@@ -515,17 +572,9 @@ def any_fmu(request, fmus) -> FmuFiles:
 
 @pytest.fixture
 def new_instance():
-    """Factory ``new_instance(fmu, name=..., unzipdir=...)``; every instance is freed afterwards."""
-    made: list[Instance] = []
-
-    def make(fmu: FmuFiles, name: str = "inst", unzipdir: Path | None = None) -> Instance:
-        inst = Instance(fmu, name=name, unzipdir=unzipdir)
-        made.append(inst)
-        return inst
-
-    yield make
-    for inst in reversed(made):
-        inst.close()
+    """Factory ``new_instance(fmu, name=..., unzipdir=...)`` of :class:`Instance`; every
+    instance is freed afterwards."""
+    yield from closing_factory(Instance)
 
 
 @pytest.fixture
@@ -547,6 +596,21 @@ def run_python(code: str, timeout: float = 60.0) -> subprocess.CompletedProcess:
     )
 
 
+def run_surviving(code: str) -> str:
+    """The stdout and stderr of ``code`` run by :func:`run_python`; it must exit with 0 and
+    print ``SURVIVED`` (which the scripts print after the calls that could crash them)."""
+    proc = run_python(code)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out
+    assert "SURVIVED" in out
+    return out
+
+
+def printed_value(out: str, label: str):
+    """The Python literal that ``out`` printed after ``<label> -> `` on the same line."""
+    return ast.literal_eval(out.split(f"{label} -> ", 1)[1].splitlines()[0])
+
+
 # --------------------------------------------------------------------------------------------
 # Input signals and observations shared by several modules
 # --------------------------------------------------------------------------------------------
@@ -565,6 +629,31 @@ def input_values(fmu, k: int) -> dict:
         frac = ((k * 7 + i * 3) % 10) / 10.0
         values[name] = lo + (hi - lo) * frac
     return values
+
+
+#: (model_id, variable, value, words of the refusal): a value outside the variable's declared
+#: [min, max], which the setter of either standard refuses.
+OUT_OF_RANGE = [
+    (PLANT, "soc_init", 1.5, "above the maximum"),
+    (PLANT, "soc_init", -0.1, "below the minimum"),
+    (PLANT, "h_internal", 0.0, "below the minimum"),
+    (PLANT, "driver_mode", 2, "above the maximum"),
+    (PLANT, "grade", 0.7, "above the maximum"),
+    (HCU, "style_fixed", 1.5, "above the maximum"),
+    (HCU, "strategy", 3, "above the maximum"),
+    (HCU, "pcs_soc_grid", 1, "below the minimum"),
+    (HCU, "pedal_acc", -0.5, "below the minimum"),
+]
+
+
+def bad_data_file(fmu, tmp_path: Path, old: str, new: str) -> Path:
+    """A copy of the FMU's default data file in ``tmp_path`` with the text ``old``, which must
+    occur exactly once, replaced by ``new``."""
+    text = (fmu.unzipdir / "resources" / DEFAULT_DATA_FILE).read_text(encoding="utf-8")
+    assert text.count(old) == 1, f"{old!r} must occur once in {DEFAULT_DATA_FILE}"
+    path = tmp_path / "bad vehicle.toml"
+    path.write_text(text.replace(old, new), encoding="utf-8")
+    return path
 
 
 def observe(inst) -> tuple:

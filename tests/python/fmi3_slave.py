@@ -12,11 +12,10 @@ from __future__ import annotations
 
 import ctypes
 from ctypes import byref, c_bool, c_char_p, c_double, c_int32, c_size_t, c_uint, c_void_p
-from pathlib import Path
 
 from fmpy.fmi3 import FMU3Slave, fmi3FMUState, fmi3IntermediateUpdateCallback, fmi3LogMessageCallback
 
-from conftest import LogCapture, LogRecord
+from conftest import SlaveInstance, decoded, record_message
 
 FMI2_KIND = {"Float64": "Real", "Int32": "Integer", "Boolean": "Boolean", "String": "String"}
 
@@ -63,18 +62,9 @@ class FMU3AsFMU2(FMU3Slave):
 # Raw FMI 3.0 instances with a log capture
 # --------------------------------------------------------------------------------------------
 
-_CAPTURES: dict[int, LogCapture] = {}
-
-
 def _dispatch(env, status, category, message) -> None:
-    def text(b):
-        return b.decode("utf-8", errors="replace") if b is not None else ""
-
-    capture = _CAPTURES.get(env) if env is not None else None
-    if capture is None:
-        print(f"[{status}] {text(message)}")
-        return
-    capture.records.append(LogRecord("", status, text(category), text(message)))
+    if not record_message(env, None, status, category, message):
+        print(f"[{status}] {decoded(message)}")
 
 
 #: The single logMessage thunk of the process; never freed.
@@ -88,29 +78,13 @@ def vr_array(vrs):
     return (c_uint * len(vrs))(*vrs)
 
 
-class Instance3:
+class Instance3(SlaveInstance):
     """One instance of an FMI 3.0 FMU (a conftest ``FmuFiles``), called through ctypes."""
 
+    FREE_INSTANCE = "fmi3FreeInstance"
+
     def __init__(self, fmu, name: str = "inst3") -> None:
-        self.fmu = fmu
-        self.name = name
-        self.log = LogCapture()
-        _CAPTURES[self.log.env_id] = self.log
-        self.slave = FMU3Slave(
-            guid=fmu.guid,
-            unzipDirectory=str(fmu.unzipdir),
-            modelIdentifier=fmu.md.coSimulation.modelIdentifier,
-            instanceName=name,
-        )
-        self.time = 0.0
-        self._closed = False
-
-    def raw(self, function: str, *args) -> int:
-        return self.slave._functions[function](*args)
-
-    @property
-    def c(self):
-        return self.slave.component
+        super().__init__(fmu, name, FMU3Slave)
 
     def instantiate(self, token="default", name="default", resources="default", logging_on=False,
                     event_mode_used=False, required=()) -> bool:
@@ -120,7 +94,7 @@ class Instance3:
         if name == "default":
             name = self.name
         if resources == "default":
-            resources = str(Path(self.fmu.unzipdir) / "resources") + "/"
+            resources = str(self.unzipdir / "resources") + "/"
         enc = lambda s: s.encode("utf-8") if s is not None else None  # noqa: E731
         self.slave.component = self.raw(
             "fmi3InstantiateCoSimulation", enc(name), enc(token), enc(resources), False, logging_on,
@@ -195,12 +169,3 @@ class Instance3:
         buffer = (ctypes.c_uint8 * len(blob)).from_buffer_copy(blob)
         status = self.raw("fmi3DeserializeFMUState", self.c, buffer, len(blob), byref(state))
         return status, state
-
-    def close(self) -> None:
-        if self._closed:
-            return
-        self._closed = True
-        if self.c is not None:
-            self.raw("fmi3FreeInstance", self.c)
-            self.slave.component = None
-        self.slave.freeLibrary()

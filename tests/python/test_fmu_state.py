@@ -34,6 +34,13 @@ def drive(inst, first_step: int, n: int) -> list:
     return trace
 
 
+def continued(inst, t: float) -> tuple:
+    """From communication point ``t``, 10 driven steps (from step 5): their observations and
+    the serialised state at their end."""
+    inst.time = t
+    return drive(inst, 5, 10), inst.serialize(inst.get_state())
+
+
 def started(new_instance, fmu, name="orig"):
     inst = new_instance(fmu, name=name).initialize(**PARAMS[fmu.model_id])
     drive(inst, 0, 5)
@@ -44,18 +51,11 @@ def test_get_and_set_state_gives_a_bit_identical_rerun(new_instance, any_fmu):
     inst = started(new_instance, any_fmu)
     t_snapshot = inst.time
     snapshot = inst.get_state()
-
-    first = drive(inst, 5, 10)
-    end_first = inst.serialize(inst.get_state())
+    first = continued(inst, t_snapshot)
 
     inst.set_state(snapshot)
     assert inst.last_successful_time() == t_snapshot
-    inst.time = t_snapshot
-    second = drive(inst, 5, 10)
-    end_second = inst.serialize(inst.get_state())
-
-    assert first == second
-    assert end_first == end_second
+    assert continued(inst, t_snapshot) == first
 
 
 def test_set_state_rewinds_time_and_inputs(new_instance, any_fmu):
@@ -91,8 +91,7 @@ def test_serialised_state_continues_identically_in_a_fresh_instance(new_instance
     inst = started(new_instance, any_fmu)
     t_snapshot = inst.time
     blob = inst.serialize(inst.get_state())
-    first = drive(inst, 5, 10)
-    end_first = inst.serialize(inst.get_state())
+    first = continued(inst, t_snapshot)
 
     # A fresh instance with default parameters, initialised, then given the state.
     fresh = new_instance(any_fmu, name="fresh").initialize()
@@ -102,12 +101,7 @@ def test_serialised_state_continues_identically_in_a_fresh_instance(new_instance
     assert fresh.last_successful_time() == t_snapshot
     for name, value in PARAMS[any_fmu.model_id].items():
         assert fresh.get(name) == value, name
-    fresh.time = t_snapshot
-    second = drive(fresh, 5, 10)
-    end_second = fresh.serialize(fresh.get_state())
-
-    assert first == second
-    assert end_first == end_second
+    assert continued(fresh, t_snapshot) == first
 
 
 def test_serialisation_round_trip_preserves_the_bytes(new_instance, any_fmu):
@@ -218,13 +212,20 @@ def reforged(blob: bytes, old: float, new: float) -> bytes:
     return body + struct.pack("<I", zlib.crc32(body))
 
 
-def test_reforged_state_with_valid_values_is_accepted(new_instance, any_fmu):
-    """Control for the tests below: re-checksumming alone does not make a blob invalid, and
-    the values they replace (an input, the time) occur in the blob."""
-    inst = new_instance(any_fmu).initialize()
+def stepped_with_a_known_input(new_instance, fmu) -> tuple:
+    """An initialised instance whose first Real input is 0.123456789, after one step of
+    0.125 s, and that input's name: the run whose serialised state the tests below reforge."""
+    inst = new_instance(fmu).initialize()
     name = inst.fmu.names("input", "Real")[0]
     inst.set(**{name: 0.123456789})
     inst.step(0.125)
+    return inst, name
+
+
+def test_reforged_state_with_valid_values_is_accepted(new_instance, any_fmu):
+    """Control for the tests below: re-checksumming alone does not make a blob invalid, and
+    the values they replace (an input, the time) occur in the blob."""
+    inst, name = stepped_with_a_known_input(new_instance, any_fmu)
     blob = inst.serialize(inst.get_state())
     status, state = inst.deserialize_status(reforged(reforged(blob, 0.123456789, 0.25), 0.125, 0.375))
     assert status == OK, inst.log.text()
@@ -234,33 +235,30 @@ def test_reforged_state_with_valid_values_is_accepted(new_instance, any_fmu):
     assert inst.do_step(0.375, 0.125) == OK
 
 
-def test_restored_non_finite_input_is_refused(new_instance, any_fmu):
-    inst = new_instance(any_fmu).initialize()
-    name = inst.fmu.names("input", "Real")[0]
-    inst.set(**{name: 0.123456789})
-    inst.step(0.125)
-    blob = reforged(inst.serialize(inst.get_state()), 0.123456789, math.nan)
+def refused_restore(inst, old: float, new: float, t: float, h: float, what: str) -> int:
+    """Reforges the instance's current state (``old`` -> ``new``), then, with a cleared log,
+    deserialises it, sets it and steps from ``t`` by ``h``, each only if the one before
+    passed; returns the status of the first that failed, and raises
+    :class:`InvalidStateAccepted` (saying ``what`` happened) if none did."""
+    blob = reforged(inst.serialize(inst.get_state()), old, new)
     inst.log.clear()
     status, state = inst.deserialize_status(blob)
     if status == OK:
         status = inst.set_state_status(state)
     if status == OK:
-        status = inst.do_step(0.125, 0.125)
+        status = inst.do_step(t, h)
     if status not in FAILED:
-        raise InvalidStateAccepted(f"{name} = NaN restored and stepped: status {status}")
+        raise InvalidStateAccepted(f"{what}: status {status}")
+    return status
+
+
+def test_restored_non_finite_input_is_refused(new_instance, any_fmu):
+    inst, name = stepped_with_a_known_input(new_instance, any_fmu)
+    status = refused_restore(inst, 0.123456789, math.nan, 0.125, 0.125, f"{name} = NaN restored and stepped")
     expect_error(status, inst.log, "finite")
 
 
 def test_restored_non_finite_time_is_refused(new_instance, any_fmu):
-    inst = new_instance(any_fmu).initialize()
-    inst.step(0.125)
-    blob = reforged(inst.serialize(inst.get_state()), 0.125, math.nan)
-    inst.log.clear()
-    status, state = inst.deserialize_status(blob)
-    if status == OK:
-        status = inst.set_state_status(state)
-    if status == OK:
-        status = inst.do_step(123.0, 0.1)
-    if status not in FAILED:
-        raise InvalidStateAccepted(f"time = NaN restored, then a step from t = 123 accepted: status {status}")
+    inst, _ = stepped_with_a_known_input(new_instance, any_fmu)
+    refused_restore(inst, 0.125, math.nan, 123.0, 0.1, "time = NaN restored, then a step from t = 123 accepted")
     assert inst.log.errors(), "the refusal must be logged"

@@ -27,7 +27,6 @@ Cases (one test function each, most run on both FMUs):
   fmi2SetRealInputDerivatives, fmi2GetRealOutputDerivatives; status query of unknown kind
 """
 
-import ast
 import ctypes
 import textwrap
 from ctypes import byref, c_char_p, c_double, c_int, c_uint
@@ -36,16 +35,18 @@ import pytest
 from fmpy.fmi1 import FMICallException
 
 from conftest import (
-    DEFAULT_DATA_FILE,
     ERROR,
     FAILED,
     HCU,
     LAST_SUCCESSFUL_TIME,
     MODEL_EXCHANGE,
     OK,
+    OUT_OF_RANGE,
     PLANT,
+    bad_data_file,
     expect_error,
-    run_python,
+    printed_value,
+    run_surviving,
 )
 
 # A Real input, an Integer and a Real fixed parameter, a Real output and a Boolean of each FMU.
@@ -184,14 +185,11 @@ def test_null_callbacks_null_logger_and_null_component_do_not_crash(any_fmu):
         print("SURVIVED")
         """
     )
-    proc = run_python(code)
-    out = proc.stdout + proc.stderr
-    assert proc.returncode == 0, out
+    out = run_surviving(code)
     assert "null callbacks -> None" in out
     assert "null logger -> None" in out
-    statuses = ast.literal_eval(out.split("null component -> ", 1)[1].splitlines()[0])
+    statuses = printed_value(out, "null component")
     assert statuses and all(s == ERROR for s in statuses), statuses
-    assert "SURVIVED" in out
 
 
 # ---------------------------------------------------------------------------------------------
@@ -394,17 +392,7 @@ def test_setting_a_fixed_parameter_after_initialisation(running):
 
 @pytest.mark.parametrize(
     "model_id, name, value, words",
-    [
-        (PLANT, "soc_init", 1.5, "above the maximum"),
-        (PLANT, "soc_init", -0.1, "below the minimum"),
-        (PLANT, "h_internal", 0.0, "below the minimum"),
-        (PLANT, "driver_mode", 2, "above the maximum"),
-        (PLANT, "grade", 0.7, "above the maximum"),
-        (HCU, "style_fixed", 1.5, "above the maximum"),
-        (HCU, "strategy", 3, "above the maximum"),
-        (HCU, "pcs_soc_grid", 1, "below the minimum"),
-        (HCU, "pedal_acc", -0.5, "below the minimum"),
-    ],
+    OUT_OF_RANGE,
 )
 def test_value_outside_the_declared_range_is_refused_by_the_setter(new_instance, fmus, model_id, name, value, words):
     inst = new_instance(fmus[model_id])
@@ -466,10 +454,7 @@ def fails_initialisation(inst, *fragments, **params):
     instance then refuses to step and recovers with fmi2Reset."""
     assert inst.instantiate()
     inst.set(**params)
-    inst.setup(0.0, 1.0)
-    inst.enter_init()
-    inst.log.clear()
-    status = inst.raw("fmi2ExitInitializationMode", inst.c)
+    status = inst.exit_init_status()
     record = expect_error(status, inst.log, "fmi2ExitInitializationMode", *fragments)
     assert inst.do_step(0.0, 0.1) in FAILED
     assert inst.raw("fmi2Reset", inst.c) == OK
@@ -489,14 +474,6 @@ def test_format_directives_in_a_message_are_logged_literally(new_instance, any_f
     weird = tmp_path / "100%s%n%d%x%%.toml"
     record = fails_initialisation(new_instance(any_fmu), str(weird), param_file=str(weird))
     assert "%s%n%d%x%%" in record.message
-
-
-def bad_data_file(fmu, tmp_path, old, new):
-    text = (fmu.unzipdir / "resources" / DEFAULT_DATA_FILE).read_text(encoding="utf-8")
-    assert text.count(old) == 1, f"{old!r} must occur once in {DEFAULT_DATA_FILE}"
-    path = tmp_path / "bad vehicle.toml"
-    path.write_text(text.replace(old, new), encoding="utf-8")
-    return path
 
 
 def test_param_file_with_a_wrong_unit(new_instance, any_fmu, tmp_path):
