@@ -100,13 +100,9 @@ impl Braking {
 mod tests {
     use super::*;
 
-    fn braking() -> Braking {
-        Braking::from_data(&VehicleData::default_data().unwrap())
-    }
-
     #[test]
     fn recuperation_is_constant_below_50_kmh_then_power_limited() {
-        let b = braking();
+        let b = Braking::from_data(&crate::default_data());
         for v in [2.0, 5.0, 10.0, 13.889] {
             assert_eq!(b.recuperation_limit(v), 1000.0, "{v}");
         }
@@ -122,7 +118,7 @@ mod tests {
 
     #[test]
     fn split_adds_up_and_respects_the_em_floor() {
-        let b = braking();
+        let b = Braking::from_data(&crate::default_data());
         for &pedal in &[0.0, 0.05, 0.1, 0.2, 0.5, 1.0] {
             for &v in &[0.0, 0.5, 5.0, 13.0, 20.0, 35.0] {
                 for &floor in &[0.0, -20.0, -100.0, -307.0] {

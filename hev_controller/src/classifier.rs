@@ -252,10 +252,6 @@ impl Classifier {
 mod tests {
     use super::*;
 
-    fn classifier() -> Classifier {
-        Classifier::from_data(&VehicleData::default_data().unwrap())
-    }
-
     #[test]
     fn memberships_at_breakpoints_sum_to_one() {
         let (lo, mid, hi) = (1.0, 2.0, 4.0);
@@ -281,7 +277,7 @@ mod tests {
 
     #[test]
     fn acceleration_bounds_come_from_the_vehicle_capability() {
-        let c = classifier();
+        let c = Classifier::from_data(&crate::default_data());
         // 307 N.m x 2.45 x 3.42 x 0.98 x 0.97 / (0.317 m x 1800 kg) = 4.29 m/s2;
         // 6000 N.m / (0.317 m x 1800 kg) = 10.5 m/s2.
         assert!((c.a_traction_max - 4.285).abs() < 0.01, "{}", c.a_traction_max);
@@ -310,7 +306,7 @@ mod tests {
 
     #[test]
     fn default_for_60_s_then_every_60_s() {
-        let c = classifier();
+        let c = Classifier::from_data(&crate::default_data());
         for h in [1e-3_f64, 1e-2, 0.1] {
             let mut st = c.initial_state();
             let per = (60.0 / h).round() as usize;
@@ -334,7 +330,7 @@ mod tests {
 
     #[test]
     fn window_weighting_counts_recent_data_more() {
-        let c = classifier();
+        let c = Classifier::from_data(&crate::default_data());
         // 120 s at the limit then 60 s well below it, versus the reverse order.
         let mut recent_slow = c.initial_state();
         run(&c, &mut recent_slow, 120.0, 20.0, 0.0, 20.0, 0.01);
@@ -359,7 +355,7 @@ mod tests {
 
     #[test]
     fn acceleration_branch_above_the_threshold() {
-        let c = classifier();
+        let c = Classifier::from_data(&crate::default_data());
         let mut st = c.initial_state();
         // A hard acceleration (3.5 m/s2, 4 s) among gentle driving → acceleration branch.
         run(&c, &mut st, 40.0, 10.0, 0.0, 20.0, 0.01);

@@ -171,13 +171,9 @@ impl Ecvt {
 mod tests {
     use super::*;
 
-    fn ecvt() -> Ecvt {
-        Ecvt::from_data(&VehicleData::default_data().unwrap())
-    }
-
     #[test]
     fn pedal_inverts_the_torque_map() {
-        let e = ecvt();
+        let e = Ecvt::from_data(&crate::default_data());
         for &w in &[90.0, 104.7, 200.0, 314.0, 450.0, 628.0] {
             for &p in &[0.0, 0.1, 0.37, 0.8, 1.0] {
                 let t = e.engine.map_torque(w, p);
@@ -195,7 +191,7 @@ mod tests {
     /// (within the full-load curve and the map's torque range) has a lower BSFC.
     #[test]
     fn ecvt_line_points_are_the_bsfc_minimum_per_power() {
-        let e = ecvt();
+        let e = Ecvt::from_data(&crate::default_data());
         let eng = &e.engine;
         let t_low = eng.bsfc.y[0];
         let mut checked = 0;
@@ -231,7 +227,7 @@ mod tests {
     #[test]
     fn speed_controller_holds_the_ice_at_the_target_on_an_inertia_model() {
         // ICE shaft as inertia + the estimated ICE torque (ideal ICE): the EG holds the speed.
-        let e = ecvt();
+        let e = Ecvt::from_data(&crate::default_data());
         let mut st = EcvtState { omega_ref: 150.0, ..EcvtState::default() };
         let mut w = 150.0;
         let mut t_ice = 0.0;

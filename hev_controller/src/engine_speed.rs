@@ -64,13 +64,9 @@ mod tests {
     use super::*;
     use crate::ecvt::Ecvt;
 
-    fn lines() -> EngineSpeed {
-        EngineSpeed::from_data(&VehicleData::default_data().unwrap())
-    }
-
     #[test]
     fn lines_at_their_defining_points() {
-        let l = lines();
+        let l = EngineSpeed::from_data(&crate::default_data());
         // Eco: 1900-3000 rpm at 10-20 m/s, 5000 rpm at 35 m/s.
         assert_eq!(l.target_rpm(10.0, 0.0), 1900.0);
         assert_eq!(l.target_rpm(20.0, 0.0), 3000.0);
@@ -97,7 +93,7 @@ mod tests {
 
     #[test]
     fn interpolation_between_the_styles() {
-        let l = lines();
+        let l = EngineSpeed::from_data(&crate::default_data());
         for &v in &[0.0, 5.0, 10.0, 17.0, 35.0, 50.0] {
             let (e, n, s) = (l.target_rpm(v, 0.0), l.target_rpm(v, 0.5), l.target_rpm(v, 1.0));
             assert!((l.target_rpm(v, 0.25) - 0.5 * (e + n)).abs() < 1e-9);

@@ -48,3 +48,9 @@ pub(crate) fn lag_factor(h: f64, tau: f64) -> f64 {
         1.0
     }
 }
+
+/// The shipped vehicle data (`data/hev_default.toml`), for the unit tests.
+#[cfg(test)]
+pub(crate) fn default_data() -> hev_data::VehicleData {
+    hev_data::VehicleData::default_data().unwrap()
+}

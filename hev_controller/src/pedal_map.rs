@@ -146,13 +146,9 @@ impl PedalMap {
 mod tests {
     use super::*;
 
-    fn map() -> PedalMap {
-        PedalMap::from_data(&VehicleData::default_data().unwrap())
-    }
-
     #[test]
     fn accelerator_follows_the_em_full_load_curve() {
-        let m = map();
+        let m = PedalMap::from_data(&crate::default_data());
         assert_eq!(m.em_torque_demand(1.0, 100.0), 307.0);
         assert!((m.em_torque_demand(0.5, 100.0) - 153.5).abs() < 1e-12);
         // Above the corner speed: constant power.
@@ -163,7 +159,7 @@ mod tests {
 
     #[test]
     fn series_borders_with_hysteresis() {
-        let m = map();
+        let m = PedalMap::from_data(&crate::default_data());
         for low in [false, true] {
             let mut st = PedalMapState { mode: MapMode::Electric, low_soc: low };
             let soc = if low { 0.35 } else { 0.8 };
@@ -181,7 +177,7 @@ mod tests {
 
     #[test]
     fn a_pedal_dithering_inside_the_band_does_not_toggle() {
-        let m = map();
+        let m = PedalMap::from_data(&crate::default_data());
         for start in [MapMode::Electric, MapMode::Series] {
             let mut st = PedalMapState { mode: start, low_soc: false };
             for v in [3.0, 10.0, 17.0, 24.0, 35.0] {
@@ -199,7 +195,7 @@ mod tests {
 
     #[test]
     fn low_soc_map_has_lower_borders_and_its_own_hysteresis() {
-        let m = map();
+        let m = PedalMap::from_data(&crate::default_data());
         for v in [0.0, 5.0, 12.0, 20.0, 30.0, 45.0] {
             let (rh, fh) = m.series_borders(v, false);
             let (rl, fl) = m.series_borders(v, true);
@@ -217,7 +213,7 @@ mod tests {
 
     #[test]
     fn parallel_only_at_steady_high_speed() {
-        let m = map();
+        let m = PedalMap::from_data(&crate::default_data());
         let mut st = m.initial_state(0.8);
         // 120 km/h cruise, pedal 0.16, steady: parallel.
         assert_eq!(m.update(&mut st, 33.3, 0.16, 0.0, 0.8), MapMode::Parallel);

@@ -940,13 +940,9 @@ struct IcePower {
 mod tests {
     use super::*;
 
-    fn strategy() -> Strategy {
-        Strategy::from_data(&VehicleData::default_data().unwrap())
-    }
-
     #[test]
     fn torque_within_power_meets_the_bound_from_inside() {
-        let s = strategy();
+        let s = Strategy::from_data(&crate::default_data());
         for m in [&s.em, &s.eg] {
             for &w in &[5.0, 50.0, 200.0, 400.0, 700.0, -300.0] {
                 for &t in &[-300.0, -150.0, -20.0, 0.0, 20.0, 150.0, 300.0] {
@@ -994,7 +990,7 @@ mod tests {
     /// to 0.5 the high-SOC map's rising border never asks for series before TC1 would.
     #[test]
     fn high_soc_map_starts_no_earlier_than_tc1_up_to_half_pedal() {
-        let s = strategy();
+        let s = Strategy::from_data(&crate::default_data());
         for i in 0..=450 {
             let v = 0.1 * i as f64;
             let p_tc1 = tc1_pedal(&s, v);
@@ -1027,7 +1023,7 @@ mod tests {
 
     #[test]
     fn open_loop_outputs() {
-        let s = strategy();
+        let s = Strategy::from_data(&crate::default_data());
         // Standstill on the brake: no torque, all friction, mode 0.
         let mut st = s.initial_state(0.6);
         let o = s.step(&mut st, &cruise(0.0, 0.3, 0.0, 0.6), 1e-3);
@@ -1082,7 +1078,7 @@ mod tests {
 
     #[test]
     fn a_start_at_soc_min_cranks_with_the_start_reserve_while_the_em_gets_nothing() {
-        let s = strategy();
+        let s = Strategy::from_data(&crate::default_data());
         let soc = s.limits.soc_min;
         let mut st = s.initial_state(soc);
         // The crankshaft already turning a little (the step after the first crank torque).
@@ -1116,14 +1112,14 @@ mod tests {
             assert_eq!((st.clutch, o.clutch_cmd, o.ice_state), (ClutchPhase::Locked, 1.0, IceState::On));
             (o, input)
         };
-        let s0 = strategy().with_initial_rule(InitialRule::LoadFollowing);
-        let s1 = strategy().with_driveability(true).with_style(Some(0.5));
+        let s0 = Strategy::from_data(&crate::default_data()).with_initial_rule(InitialRule::LoadFollowing);
+        let s1 = Strategy::from_data(&crate::default_data()).with_driveability(true).with_style(Some(0.5));
         // Strategy 0, load following: the wheel demand (no charging term above the SOC target).
         let (o, input) = locked(&s0, 0.6);
         assert!((o.p_ice_dem - o.em_torque_request * input.w_em).abs() < 1e-6, "{}", o.p_ice_dem);
         // Strategy 0, free eCVT engine (default): the demand plus the charge window less the
         // margin, within the full load.
-        let free = strategy();
+        let free = Strategy::from_data(&crate::default_data());
         let (of, input) = locked(&free, 0.6);
         let wanted = of.em_torque_request * input.w_em - of.window.charge - free.initial_charge_margin;
         let full = free.ecvt.engine.full_load_torque(input.w_ice) * input.w_ice;
@@ -1146,7 +1142,10 @@ mod tests {
     /// request does not start the ICE, at or below it it does, as without the option.
     #[test]
     fn charge_depleting_keeps_the_ice_off_above_the_soc_target_only() {
-        let base = strategy().with_driveability(true).with_style(Some(0.0)).with_soc_target(0.42);
+        let base = Strategy::from_data(&crate::default_data())
+            .with_driveability(true)
+            .with_style(Some(0.0))
+            .with_soc_target(0.42);
         let depleting = Strategy { charge_depleting: true, ..base.clone() };
         // 15 m/s at pedal 0.2 (≈ 20 kW of EM power, below TC1's P_dchg − 30 kW), SOC under the
         // low-SOC map's entry (0.45): its rising border (0.11) asks for series.
@@ -1167,7 +1166,7 @@ mod tests {
     /// put it.
     #[test]
     fn a_planned_discharge_moves_the_low_soc_guard_to_soc_min() {
-        let base = strategy();
+        let base = Strategy::from_data(&crate::default_data());
         let (on, release) = (base.ice.soc_force_on, base.ice.soc_force_release);
         assert!(on > base.limits.soc_min, "the default guard lies above SOC_min");
         let unplanned = base.clone().with_planned_discharge(false);

@@ -106,30 +106,9 @@ impl ModelDescription {
                 }
                 "CoSimulation" => md.model_identifier = get("modelIdentifier").unwrap_or_default(),
                 "DefaultExperiment" => md.default_step = get("stepSize").and_then(|s| s.parse().ok()),
-                "ScalarVariable" => {
-                    let name = get("name").ok_or_else(|| err("ScalarVariable without name".to_owned()))?;
-                    let vr = get("valueReference")
-                        .and_then(|s| s.parse().ok())
-                        .ok_or_else(|| err(format!("variable '{name}' has no valid valueReference")))?;
-                    let v = ScalarVariable {
-                        name,
-                        value_reference: vr,
-                        var_type: VarType::Real,
-                        causality: get("causality").unwrap_or_else(|| "local".to_owned()),
-                        variability: get("variability").unwrap_or_else(|| "continuous".to_owned()),
-                        start: None,
-                        unit: None,
-                        description: get("description"),
-                        min: None,
-                        max: None,
-                    };
-                    if is_empty {
-                        md.variables.push(v);
-                    } else {
-                        current = Some(v);
-                    }
-                }
-                tag if md.is_fmi3() && fmi3_type(tag).is_some() => {
+                // FMI 2.0 `ScalarVariable` (type, start, unit and range follow in its child
+                // element) or an FMI 3.0 typed variable (`Float64` …, all attributes here).
+                tag if tag == "ScalarVariable" || (md.is_fmi3() && fmi3_type(tag).is_some()) => {
                     let name = get("name").ok_or_else(|| err(format!("{tag} variable without name")))?;
                     let vr = get("valueReference")
                         .and_then(|s| s.parse().ok())
