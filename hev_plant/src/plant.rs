@@ -227,11 +227,13 @@ pub struct Plant {
 
 /// Solves the 3×3 system a·x = b by Gaussian elimination with partial pivoting; a singular
 /// matrix gives x = b (an explicit step), never NaN.
-fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> [f64; 3] {
+fn solve3(mut a: [[f64; 3]; 3], rhs: [f64; 3]) -> [f64; 3] {
+    let mut b = rhs;
     for col in 0..3 {
         let pivot = (col..3).fold(col, |p, r| if a[r][col].abs() > a[p][col].abs() { r } else { p });
         if a[pivot][col].abs() < 1e-300 || !a[pivot][col].is_finite() {
-            return b;
+            // The right-hand side as given: b is swapped and reduced by now.
+            return rhs;
         }
         a.swap(col, pivot);
         b.swap(col, pivot);
@@ -584,5 +586,152 @@ impl Plant {
             fz_rear: chassis.fz_rear,
             battery_overloaded: !matches!(demand.status, crate::components::battery::PowerStatus::Exact),
         };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::solve3;
+    use nalgebra::{Matrix3, Vector3};
+
+    /// SplitMix64 (Steele, Lea and Flood 2014): a seeded, deterministic stream of numbers
+    /// uniform in [−1, 1).
+    struct Stream(u64);
+
+    impl Stream {
+        fn uniform(&mut self) -> f64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^= z >> 31;
+            (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+
+        /// ± 10^e with e uniform in [lo, hi].
+        fn magnitude(&mut self, lo: f64, hi: f64) -> f64 {
+            let e = lo + (hi - lo) * 0.5 * (self.uniform() + 1.0);
+            10f64.powf(e) * self.uniform().signum()
+        }
+    }
+
+    fn matrix(a: &[[f64; 3]; 3]) -> Matrix3<f64> {
+        Matrix3::from_fn(|i, k| a[i][k])
+    }
+
+    /// The 2-norm condition number σ_max/σ_min (infinite for a singular matrix).
+    fn condition(a: &[[f64; 3]; 3]) -> f64 {
+        let s = matrix(a).singular_values();
+        s.max() / s.min()
+    }
+
+    /// ‖x − y‖∞ / ‖y‖∞.
+    fn relative_difference(x: [f64; 3], y: &Vector3<f64>) -> f64 {
+        let scale = y.amax();
+        (0..3).map(|i| (x[i] - y[i]).abs()).fold(0.0, f64::max) / scale
+    }
+
+    /// The plant's matrix I − h·J with h = 1 ms and J in the pattern of the wheel–body
+    /// Jacobian (ω_f, ω_r, v; no coupling of the two wheels), entries of random sign and size
+    /// 10⁻³ … 10⁶ (a tyre's slope over a wheel inertia at low speed reaches the upper end).
+    fn plant_like(rng: &mut Stream) -> [[f64; 3]; 3] {
+        let h = 1e-3;
+        let mut jac = [[0.0; 3]; 3];
+        for (i, k) in [(0, 0), (0, 2), (1, 1), (1, 2), (2, 0), (2, 1), (2, 2)] {
+            jac[i][k] = rng.magnitude(-3.0, 6.0);
+        }
+        let mut a = [[0.0; 3]; 3];
+        for (i, row) in a.iter_mut().enumerate() {
+            for (k, x) in row.iter_mut().enumerate() {
+                *x = f64::from(u8::from(i == k)) - h * jac[i][k];
+            }
+        }
+        a
+    }
+
+    /// A dense matrix with entries uniform in [−1, 1): pivoting matters here.
+    fn dense(rng: &mut Stream) -> [[f64; 3]; 3] {
+        let mut a = [[0.0; 3]; 3];
+        for x in a.iter_mut().flatten() {
+            *x = rng.uniform();
+        }
+        a
+    }
+
+    /// A strongly diagonal matrix (off-diagonal entries 10⁻⁸ … 10⁻¹) with its rows rotated
+    /// by one or two: well-conditioned, but elimination without row exchanges would pivot on
+    /// a tiny entry.
+    fn rotated(rng: &mut Stream) -> [[f64; 3]; 3] {
+        let mut d = [[0.0; 3]; 3];
+        for (i, row) in d.iter_mut().enumerate() {
+            for (k, x) in row.iter_mut().enumerate() {
+                *x = if i == k {
+                    (1.5 + 0.5 * rng.uniform()) * rng.uniform().signum()
+                } else {
+                    rng.magnitude(-8.0, -1.0)
+                };
+            }
+        }
+        let shift = if rng.uniform() < 0.0 { 1 } else { 2 };
+        [d[shift % 3], d[(shift + 1) % 3], d[(shift + 2) % 3]]
+    }
+
+    /// solve3 against nalgebra's LU (partial pivoting) on 4000 seeded random systems (the
+    /// plant's pattern, dense, rotated rows) with a condition number ≤ 10³: the two agree to
+    /// 1e-12 relative (‖·‖∞). Without its row exchanges solve3 fails this on the rotated
+    /// rows. (The plant keeps its own solve3: nalgebra's gives other bits and more
+    /// instructions, docs/plant.md.)
+    #[test]
+    fn solve3_agrees_with_nalgebras_lu_on_well_conditioned_systems() {
+        let mut rng = Stream(20_241_222);
+        let (mut tested, mut worst) = (0, 0.0f64);
+        while tested < 4000 {
+            let a = match tested % 3 {
+                0 => plant_like(&mut rng),
+                1 => dense(&mut rng),
+                _ => rotated(&mut rng),
+            };
+            if condition(&a) > 1e3 {
+                continue;
+            }
+            let b = [rng.magnitude(-3.0, 3.0), rng.magnitude(-3.0, 3.0), rng.magnitude(-3.0, 3.0)];
+            let x = solve3(a, b);
+            let reference = matrix(&a).lu().solve(&Vector3::from(b));
+            let Some(reference) = reference else {
+                panic!("nalgebra finds {a:?} singular, condition {}", condition(&a));
+            };
+            let d = relative_difference(x, &reference);
+            assert!(d <= 1e-12, "{a:?} x = {b:?}: solve3 {x:?}, nalgebra {reference:?} ({d:e})");
+            worst = worst.max(d);
+            tested += 1;
+        }
+        println!("solve3 against nalgebra's LU: worst relative difference {worst:e}");
+        // Not vacuous: the two eliminations round differently (and solve3 is not nalgebra).
+        assert!(worst > 0.0, "solve3 matched nalgebra bit for bit on every system");
+    }
+
+    /// A singular matrix (an exactly zero pivot; also NaN and a zero matrix) gives x = b, the
+    /// explicit step; nalgebra's LU finds the same matrices singular.
+    #[test]
+    fn solve3_of_a_singular_matrix_is_the_right_hand_side() {
+        let b = [0.25, -3.0, 7.5];
+        let singular = [
+            [[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 1.0, 1.0]],
+            [[1.0, 0.0, 2.0], [3.0, 0.0, 4.0], [5.0, 0.0, 6.0]],
+            [[0.0; 3]; 3],
+        ];
+        for a in singular {
+            assert_eq!(solve3(a, b), b, "{a:?}");
+            assert!(matrix(&a).lu().solve(&Vector3::from(b)).is_none(), "nalgebra solved {a:?}");
+        }
+        let mut with_nan = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        with_nan[1][1] = f64::NAN;
+        assert_eq!(solve3(with_nan, b), b);
+        // Regular but close: solved, not replaced by b.
+        let near = [[1.0, 2.0, 3.0], [2.0, 4.0 + 1e-9, 6.0], [0.0, 1.0, 1.0]];
+        let x = solve3(near, b);
+        assert_ne!(x, b);
+        let reference = matrix(&near).lu().solve(&Vector3::from(b));
+        assert!(reference.is_some_and(|r| relative_difference(x, &r) < 1e-6), "{x:?} {reference:?}");
     }
 }
