@@ -101,12 +101,8 @@ impl Chassis {
 
 #[cfg(test)]
 mod tests {
-    use crate::{VehicleData, DEFAULT_TOML};
-
-    fn with(from: &str, to: &str) -> String {
-        assert!(DEFAULT_TOML.contains(from), "{from}");
-        DEFAULT_TOML.replacen(from, to, 1)
-    }
+    use crate::test_support::replace;
+    use crate::VehicleData;
 
     #[test]
     fn default_geometry_from_wheelbase_and_share() {
@@ -119,7 +115,7 @@ mod tests {
 
     #[test]
     fn travel_order_is_checked() {
-        let text = with("spring_double_rate_travel = { value = 0.07", "spring_double_rate_travel = { value = 0.03");
+        let text = replace("spring_double_rate_travel = { value = 0.07", "spring_double_rate_travel = { value = 0.03");
         let e = VehicleData::from_toml(&text, "x.toml").unwrap_err();
         assert!(
             e.0.contains("chassis.spring_double_rate_travel 0.03 must exceed chassis.spring_linear_travel 0.04"),
@@ -129,10 +125,10 @@ mod tests {
 
     #[test]
     fn out_of_range_names_key() {
-        let text = with("anti_pitch = { value = 0.6", "anti_pitch = { value = 1.0");
+        let text = replace("anti_pitch = { value = 0.6", "anti_pitch = { value = 1.0");
         let e = VehicleData::from_toml(&text, "x.toml").unwrap_err();
         assert!(e.0.contains("chassis.anti_pitch: 1 1 is outside"), "{e}");
-        let text = with(
+        let text = replace(
             "damper_degression = { value = 1.5, unit = \"s/m\"",
             "damper_degression = { value = 1.5, unit = \"1\"",
         );

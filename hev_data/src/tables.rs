@@ -73,8 +73,13 @@ fn check_unit(key: &str, which: &str, given: &str, expected: &str) -> Result<(),
 }
 
 /// Position of `v` on `axis`: the lower index and the fraction towards the next point,
-/// clamped to the axis ends.
-fn locate(axis: &[f64], v: f64) -> (usize, f64) {
+/// clamped to the axis ends (index 0 and fraction 0 at and below the first point, for NaN and
+/// on an axis of fewer than 2 points; index n − 2 and fraction 1 at and beyond the last).
+/// Between the ends `interior(axis, v)` finds the lower index, the largest i with
+/// axis[i] ≤ v (axis[0] < v < axis[n − 1] there): every search of this module ends here, so
+/// they differ only in how they find i.
+#[inline]
+fn locate_with(axis: &[f64], v: f64, interior: impl FnOnce(&[f64], f64) -> usize) -> (usize, f64) {
     let n = axis.len();
     if n < 2 || v <= axis[0] || v.is_nan() {
         return (0, 0.0);
@@ -82,12 +87,18 @@ fn locate(axis: &[f64], v: f64) -> (usize, f64) {
     if v >= axis[n - 1] {
         return (n - 2, 1.0);
     }
-    // axis[0] < v < axis[n − 1]: the lower index is the number of inner breakpoints at or
-    // below v. Axes are short (tens of points), so counting all of them (a loop without
-    // branches that vectorises) is faster than a binary search's unpredictable branches,
-    // and gives the same index on a non-decreasing axis.
-    let i = axis[1..n - 1].iter().map(|&a| usize::from(a <= v)).sum::<usize>();
+    let i = interior(axis, v);
     (i, (v - axis[i]) / (axis[i + 1] - axis[i]))
+}
+
+/// Position of `v` on `axis`: the lower index and the fraction towards the next point,
+/// clamped to the axis ends ([`locate_with`]).
+fn locate(axis: &[f64], v: f64) -> (usize, f64) {
+    // The lower index is the number of inner breakpoints at or below v. Axes are short
+    // (tens of points), so counting all of them (a loop without branches that vectorises)
+    // is faster than a binary search's unpredictable branches, and gives the same index on
+    // a non-decreasing axis.
+    locate_with(axis, v, |axis, v| axis[1..axis.len() - 1].iter().map(|&a| usize::from(a <= v)).sum::<usize>())
 }
 
 impl Curve {
@@ -255,26 +266,21 @@ impl Axis {
     /// the axis ends — `locate(points, v)` bit for bit.
     #[inline]
     pub fn locate(&self, v: f64) -> (usize, f64) {
-        let axis = &self.points[..];
-        let n = axis.len();
-        if n < 2 || v <= axis[0] || v.is_nan() {
-            return (0, 0.0);
-        }
-        if v >= axis[n - 1] {
-            return (n - 2, 1.0);
-        }
-        // axis[0] < v < axis[n − 1]. The guess may be off (several points in one bucket,
-        // the bucket of v by rounded arithmetic); the steps below make it the largest index
-        // with axis[i] ≤ v, the index of the search, from any start.
-        let bucket = ((v - axis[0]) * self.scale) as usize;
-        let mut i = self.guess.get(bucket).or(self.guess.last()).map_or(0, |&g| g as usize).min(n - 2);
-        while i < n - 2 && axis[i + 1] <= v {
-            i += 1;
-        }
-        while i > 0 && axis[i] > v {
-            i -= 1;
-        }
-        (i, (v - axis[i]) / (axis[i + 1] - axis[i]))
+        locate_with(&self.points, v, |axis, v| {
+            // The guess may be off (several points in one bucket, the bucket of v by rounded
+            // arithmetic); the steps below make it the largest index with axis[i] ≤ v, the
+            // index of the search, from any start.
+            let n = axis.len();
+            let bucket = ((v - axis[0]) * self.scale) as usize;
+            let mut i = self.guess.get(bucket).or(self.guess.last()).map_or(0, |&g| g as usize).min(n - 2);
+            while i < n - 2 && axis[i + 1] <= v {
+                i += 1;
+            }
+            while i > 0 && axis[i] > v {
+                i -= 1;
+            }
+            i
+        })
     }
 }
 
@@ -379,15 +385,7 @@ mod tests {
 
     /// The search of `locate` before it counted breakpoints: a binary search.
     fn locate_by_bisection(axis: &[f64], v: f64) -> (usize, f64) {
-        let n = axis.len();
-        if n < 2 || v <= axis[0] || v.is_nan() {
-            return (0, 0.0);
-        }
-        if v >= axis[n - 1] {
-            return (n - 2, 1.0);
-        }
-        let i = axis.partition_point(|&a| a <= v).saturating_sub(1).min(n - 2);
-        (i, (v - axis[i]) / (axis[i + 1] - axis[i]))
+        locate_with(axis, v, |axis, v| axis.partition_point(|&a| a <= v).saturating_sub(1).min(axis.len() - 2))
     }
 
     #[test]

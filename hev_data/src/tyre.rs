@@ -105,12 +105,8 @@ impl Tyre {
 
 #[cfg(test)]
 mod tests {
-    use crate::{VehicleData, DEFAULT_TOML};
-
-    fn with(from: &str, to: &str) -> String {
-        assert!(DEFAULT_TOML.contains(from), "{from}");
-        DEFAULT_TOML.replacen(from, to, 1)
-    }
+    use crate::test_support::replace;
+    use crate::VehicleData;
 
     #[test]
     fn default_tyre_is_valid_and_plausible() {
@@ -133,14 +129,14 @@ mod tests {
 
     #[test]
     fn sliding_above_maximum_is_rejected_with_its_key() {
-        let text = with("fx_inf_nom = { value = 3940.0", "fx_inf_nom = { value = 5000.0");
+        let text = replace("fx_inf_nom = { value = 3940.0", "fx_inf_nom = { value = 5000.0");
         let e = VehicleData::from_toml(&text, "x.toml").unwrap_err();
         assert!(e.0.contains("tyre.fx_inf_nom 5000 must be below tyre.fx_max_nom"), "{e}");
     }
 
     #[test]
     fn progressive_maximum_is_rejected() {
-        let text = with("fx_max_2nom = { value = 9450.0", "fx_max_2nom = { value = 9950.0");
+        let text = replace("fx_max_2nom = { value = 9450.0", "fx_max_2nom = { value = 9950.0");
         let e = VehicleData::from_toml(&text, "x.toml").unwrap_err();
         assert!(e.0.contains("tyre.fx_max_2nom 9950 must not exceed twice"), "{e}");
     }
@@ -149,7 +145,7 @@ mod tests {
     fn quadratic_that_crosses_the_maximum_is_rejected() {
         // F_x,inf nearly linear in load while F_x,max is strongly degressive: F_x,inf
         // overtakes F_x,max below 3 x F_z,nom.
-        let text = with("fx_max_2nom = { value = 9450.0", "fx_max_2nom = { value = 8000.0");
+        let text = replace("fx_max_2nom = { value = 9450.0", "fx_max_2nom = { value = 8000.0");
         let e = VehicleData::from_toml(&text, "x.toml").unwrap_err();
         assert!(e.0.contains("tyre: the load quadratic (3.46)-(3.50) of F_x,max - F_x,inf"), "{e}");
     }
@@ -157,7 +153,7 @@ mod tests {
     #[test]
     fn wrong_unit_is_named() {
         let text =
-            with("wheel_inertia = { value = 1.0, unit = \"kg.m2\"", "wheel_inertia = { value = 1.0, unit = \"kg\"");
+            replace("wheel_inertia = { value = 1.0, unit = \"kg.m2\"", "wheel_inertia = { value = 1.0, unit = \"kg\"");
         let e = VehicleData::from_toml(&text, "x.toml").unwrap_err();
         assert!(e.0.contains("tyre.wheel_inertia: unit 'kg' given, 'kg.m2' expected"), "{e}");
     }
