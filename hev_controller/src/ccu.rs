@@ -23,7 +23,7 @@
 //! power and current (> 0 discharging), p_EM the accelerator pedal and p_driver the signed
 //! driver pedal p_acc − p_brake (< 0 while braking).
 
-use hev_data::tables::Grid2;
+use hev_data::battery::PackMaps;
 use hev_data::VehicleData;
 use serde::{Deserialize, Serialize};
 
@@ -328,12 +328,10 @@ pub struct PowerWindow {
 /// Battery limits of Table 3.1 as a power window.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BatteryLimits {
-    /// The pack's open-circuit voltage and internal resistance maps (cell values, over SOC and
-    /// temperature) as [`Grid2`]: `hev_data::Battery::open_circuit_voltage` and
-    /// `internal_resistance` bit for bit, with a cheaper look-up in every step.
-    pub cell_ocv: Grid2,
-    pub cell_resistances: [Grid2; 3],
-    pub cells_series: f64,
+    /// The pack's open-circuit voltage and internal resistance over SOC and temperature
+    /// (`hev_data::battery::PackMaps`, the plant's too): `hev_data::Battery::open_circuit_voltage`
+    /// and `internal_resistance` bit for bit, with a cheaper look-up in every step.
+    pub maps: PackMaps,
     pub limits: TcLimits,
     pub soc_min: f64,
     pub soc_max: f64,
@@ -347,10 +345,7 @@ impl BatteryLimits {
     pub fn from_data(data: &VehicleData) -> Self {
         let b = &data.battery;
         BatteryLimits {
-            cell_ocv: Grid2::new(&b.ocv),
-            // In the order of `internal_resistance`'s sum.
-            cell_resistances: [Grid2::new(&b.r_diffusion), Grid2::new(&b.r_charge_transfer), Grid2::new(&b.r_ohmic)],
-            cells_series: b.cells_series.value,
+            maps: PackMaps::new(b),
             limits: IceMachine::from_data(data).limits,
             soc_min: b.soc_min.value,
             soc_max: b.soc_max.value,
@@ -367,9 +362,7 @@ impl BatteryLimits {
     pub fn window(&self, soc: f64, temp: f64) -> PowerWindow {
         let soc = finite_or(soc, self.soc_min);
         let temp = finite_or(temp, 25.0);
-        let u = self.cells_series * self.cell_ocv.eval(soc, temp);
-        let [r_d, r_ct, r_o] = &self.cell_resistances;
-        let r = self.cells_series * (r_d.eval(soc, temp) + r_ct.eval(soc, temp) + r_o.eval(soc, temp));
+        let (u, r) = self.maps.voltage_and_resistance(soc, temp);
         let l = &self.limits;
         let at_current = |i: f64| (u - r * i) * i;
         let k = 1.0 - self.margin;
@@ -395,22 +388,30 @@ mod tests {
         Signals { p_em: 10e3, i_em: 30.0, p_bat: 5e3, i_bat: 15.0, p_em_pedal: 0.2, p_driver: 0.2, w_ice: 300.0 }
     }
 
-    /// The prepared maps give the data file's U_oc and R_i bit for bit.
+    /// The window's current-limited powers are (U_oc − R_i·I)·I with the data file's U_oc and
+    /// R_i bit for bit (`hev_data::Battery`'s methods; the limits and tapers as in `window`).
     #[test]
     fn the_window_reads_the_batterys_voltage_and_resistance() {
         let data = VehicleData::default_data().unwrap();
         let l = BatteryLimits::from_data(&data);
         let b = &data.battery;
+        let k = 1.0 - l.margin;
+        let mut current_limited = 0;
         for i in 0..=100 {
             for temp in [-20.0, -5.0, 0.0, 12.5, 25.0, 33.0, 45.0, 60.0] {
-                let soc = i as f64 * 0.01;
-                let [r_d, r_ct, r_o] = &l.cell_resistances;
-                let r = l.cells_series * (r_d.eval(soc, temp) + r_ct.eval(soc, temp) + r_o.eval(soc, temp));
-                assert_eq!(r.to_bits(), b.internal_resistance(soc, temp).to_bits(), "{soc} {temp}");
-                let u = l.cells_series * l.cell_ocv.eval(soc, temp);
-                assert_eq!(u.to_bits(), b.open_circuit_voltage(soc, temp).to_bits(), "{soc} {temp}");
+                let soc = f64::from(i) * 0.01;
+                let (u, r) = (b.open_circuit_voltage(soc, temp), b.internal_resistance(soc, temp));
+                let at = |i: f64| (u - r * i) * i;
+                let w = l.window(soc, temp);
+                let charge_taper = ((l.soc_max - soc) / l.soc_band).clamp(0.0, 1.0);
+                let discharge_taper = ((soc - l.soc_min) / l.soc_band).clamp(0.0, 1.0);
+                let charge = (l.limits.p_chg.max(at(l.limits.i_chg)) * k * charge_taper).min(0.0);
+                let discharge = (l.limits.p_dchg.min(at(l.limits.i_dchg)) * k * discharge_taper).max(0.0);
+                assert_eq!((w.charge.to_bits(), w.discharge.to_bits()), (charge.to_bits(), discharge.to_bits()));
+                current_limited += usize::from(at(l.limits.i_dchg) < l.limits.p_dchg && discharge_taper > 0.0);
             }
         }
+        assert!(current_limited > 10, "the current limit binds somewhere: {current_limited}");
     }
 
     const L: TcLimits = TcLimits { p_chg: -50e3, p_dchg: 80e3, i_chg: -148.0, i_dchg: 300.0 };

@@ -15,7 +15,7 @@
 
 use serde::Deserialize;
 
-use crate::tables::Map2;
+use crate::tables::{Grid2, Map2};
 use crate::{DataError, Quantity};
 
 /// High-voltage battery: cell equivalent circuit, pack thermal model and BMS limits.
@@ -123,16 +123,21 @@ impl Battery {
         Ok(())
     }
 
-    /// Pack open-circuit voltage U_oc(SOC, ϑ) [V] (cell map × cells in series).
+    /// Pack open-circuit voltage U_oc(SOC, ϑ) of (3.17) [V] ([`pack_voltage`] of the cell
+    /// map).
     pub fn open_circuit_voltage(&self, soc: f64, temp: f64) -> f64 {
-        self.cells_series.value * self.ocv.eval(soc, temp)
+        pack_voltage(self.cells_series.value, self.ocv.eval(soc, temp))
     }
 
     /// Pack internal resistance R_i = R_d + R_ct + R_o (3.15) [Ohm]: the steady-state
-    /// (DC) resistance between U_oc and the terminals.
+    /// (DC) resistance between U_oc and the terminals ([`pack_resistance`] of the cell maps).
     pub fn internal_resistance(&self, soc: f64, temp: f64) -> f64 {
-        self.cells_series.value
-            * (self.r_diffusion.eval(soc, temp) + self.r_charge_transfer.eval(soc, temp) + self.r_ohmic.eval(soc, temp))
+        pack_resistance(
+            self.cells_series.value,
+            self.r_diffusion.eval(soc, temp),
+            self.r_charge_transfer.eval(soc, temp),
+            self.r_ohmic.eval(soc, temp),
+        )
     }
 
     /// Steady-state terminal power [W] at `current` [A, > 0 discharging]:
@@ -151,6 +156,126 @@ impl Battery {
             integral += 0.5 * (a + b) * (x[i] - x[i - 1]);
         }
         integral * self.capacity.value * 3600.0
+    }
+}
+
+/// The pack's open-circuit voltage U_oc of (3.17) from the cell's: `cells` in series × the
+/// cell's [V]. The one formula of [`Battery::open_circuit_voltage`] and
+/// [`PackMaps::open_circuit_voltage`].
+#[inline]
+pub fn pack_voltage(cells: f64, cell_ocv: f64) -> f64 {
+    cells * cell_ocv
+}
+
+/// The pack's internal resistance R_i = R_d + R_ct + R_o of (3.15) from the cell's three
+/// resistances: `cells` in series × their sum, summed in this order [Ohm]. The one formula
+/// of [`Battery::internal_resistance`] and [`PackMaps::internal_resistance`].
+#[inline]
+pub fn pack_resistance(cells: f64, r_diffusion: f64, r_charge_transfer: f64, r_ohmic: f64) -> f64 {
+    cells * (r_diffusion + r_charge_transfer + r_ohmic)
+}
+
+/// The pack's circuit at one operating point, as the plant's one-RC model splits it
+/// (thesis (3.15)–(3.17) with the ohmic part in series; `hev_plant`'s battery module).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PackCircuit {
+    /// Open-circuit voltage U_oc [V] ([`pack_voltage`]).
+    pub u_oc: f64,
+    /// Series (ohmic) resistance R_o = cells × R_o,cell [Ohm].
+    pub r_o: f64,
+    /// RC-element resistance R_rc = cells × (R_d + R_ct) [Ohm].
+    pub r_rc: f64,
+}
+
+/// The battery's four circuit maps prepared for look-ups in a time step
+/// ([`Grid2`], cell values) and the number of cells in series: U_oc and R_i of the pack,
+/// [`Battery::open_circuit_voltage`] and [`Battery::internal_resistance`] bit for bit. The
+/// plant's battery and the controller's battery window both read them here.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PackMaps {
+    cells: f64,
+    ocv: Grid2,
+    r_ohmic: Grid2,
+    r_charge_transfer: Grid2,
+    r_diffusion: Grid2,
+    /// The four maps share their axes (one search per operating point).
+    shared_axes: bool,
+}
+
+impl PackMaps {
+    /// The prepared maps of a (checked) battery section.
+    pub fn new(b: &Battery) -> Self {
+        PackMaps {
+            cells: b.cells_series.value,
+            ocv: Grid2::new(&b.ocv),
+            r_ohmic: Grid2::new(&b.r_ohmic),
+            r_charge_transfer: Grid2::new(&b.r_charge_transfer),
+            r_diffusion: Grid2::new(&b.r_diffusion),
+            shared_axes: b.ocv.same_axes(&b.r_ohmic)
+                && b.ocv.same_axes(&b.r_charge_transfer)
+                && b.ocv.same_axes(&b.r_diffusion),
+        }
+    }
+
+    /// Cells in series [1].
+    pub fn cells(&self) -> f64 {
+        self.cells
+    }
+
+    /// Pack open-circuit voltage U_oc(SOC, ϑ) of (3.17) [V].
+    pub fn open_circuit_voltage(&self, soc: f64, temp: f64) -> f64 {
+        pack_voltage(self.cells, self.ocv.eval(soc, temp))
+    }
+
+    /// Pack internal resistance R_i = R_d + R_ct + R_o (3.15) [Ohm].
+    pub fn internal_resistance(&self, soc: f64, temp: f64) -> f64 {
+        self.voltage_and_resistance(soc, temp).1
+    }
+
+    /// U_oc (3.17) and R_i (3.15) at one operating point, with one search of the axes when
+    /// the maps share them (the same numbers as the two methods).
+    pub fn voltage_and_resistance(&self, soc: f64, temp: f64) -> (f64, f64) {
+        let n = self.cells;
+        if self.shared_axes {
+            let p = self.ocv.locate(soc, temp);
+            return (
+                pack_voltage(n, self.ocv.eval_at(p)),
+                pack_resistance(
+                    n,
+                    self.r_diffusion.eval_at(p),
+                    self.r_charge_transfer.eval_at(p),
+                    self.r_ohmic.eval_at(p),
+                ),
+            );
+        }
+        (
+            pack_voltage(n, self.ocv.eval(soc, temp)),
+            pack_resistance(
+                n,
+                self.r_diffusion.eval(soc, temp),
+                self.r_charge_transfer.eval(soc, temp),
+                self.r_ohmic.eval(soc, temp),
+            ),
+        )
+    }
+
+    /// The pack circuit at (SOC, ϑ) split as the plant's model has it ([`PackCircuit`]),
+    /// with one search of the axes when the maps share them.
+    pub fn circuit(&self, soc: f64, temp: f64) -> PackCircuit {
+        let n = self.cells;
+        if self.shared_axes {
+            let p = self.ocv.locate(soc, temp);
+            return PackCircuit {
+                u_oc: pack_voltage(n, self.ocv.eval_at(p)),
+                r_o: n * self.r_ohmic.eval_at(p),
+                r_rc: n * (self.r_diffusion.eval_at(p) + self.r_charge_transfer.eval_at(p)),
+            };
+        }
+        PackCircuit {
+            u_oc: pack_voltage(n, self.ocv.eval(soc, temp)),
+            r_o: n * self.r_ohmic.eval(soc, temp),
+            r_rc: n * (self.r_diffusion.eval(soc, temp) + self.r_charge_transfer.eval(soc, temp)),
+        }
     }
 }
 
@@ -207,6 +332,40 @@ mod tests {
         // Colder is more resistive (Arrhenius data), at every SOC grid point.
         for &soc in &b.ocv.x {
             assert!(b.internal_resistance(soc, 0.0) > 1.5 * b.internal_resistance(soc, 25.0));
+        }
+    }
+
+    /// The prepared maps give the data's U_oc and R_i bit for bit (inside, at and beyond the
+    /// axes; NaN), with shared axes (one search) and without, and the plant's split circuit
+    /// adds up to R_i within rounding.
+    #[test]
+    fn prepared_maps_give_the_datas_voltage_and_resistance_bit_for_bit() {
+        let shared = default_battery();
+        let mut apart = shared.clone();
+        // Another temperature axis for R_o: the four maps no longer share their axes.
+        apart.r_ohmic.y = apart.r_ohmic.y.iter().map(|t| t + 1.5).collect();
+        for b in [&shared, &apart] {
+            let maps = super::PackMaps::new(b);
+            assert_eq!(maps.shared_axes, std::ptr::eq(b, &shared));
+            assert_eq!(maps.cells(), 96.0);
+            let mut points = vec![(f64::NAN, 25.0), (0.5, f64::NAN), (-1.0, -100.0), (2.0, 200.0)];
+            for i in 0..=200 {
+                for temp in [-30.0, -20.0, -5.0, 0.0, 12.5, 25.0, 33.0, 45.0, 60.0, 80.0] {
+                    points.push((-0.2 + 1.4 * f64::from(i) / 200.0, temp));
+                }
+            }
+            points.extend(b.ocv.x.iter().flat_map(|&soc| b.ocv.y.iter().map(move |&temp| (soc, temp))));
+            for (soc, temp) in points {
+                let (u, r) = (b.open_circuit_voltage(soc, temp), b.internal_resistance(soc, temp));
+                assert_eq!(maps.open_circuit_voltage(soc, temp).to_bits(), u.to_bits(), "{soc} {temp}");
+                assert_eq!(maps.internal_resistance(soc, temp).to_bits(), r.to_bits(), "{soc} {temp}");
+                let both = maps.voltage_and_resistance(soc, temp);
+                assert_eq!((both.0.to_bits(), both.1.to_bits()), (u.to_bits(), r.to_bits()), "{soc} {temp}");
+                let c = maps.circuit(soc, temp);
+                assert_eq!(c.u_oc.to_bits(), u.to_bits(), "{soc} {temp}");
+                assert!((c.r_o + c.r_rc - r).abs() <= 4.0 * f64::EPSILON * r, "{soc} {temp}");
+                assert!(c.r_o > 0.0 && c.r_rc > 0.0, "{soc} {temp}");
+            }
         }
     }
 

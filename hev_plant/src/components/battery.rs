@@ -43,7 +43,7 @@
 //! ambient temperature as "no heat exchange", a non-finite or non-positive step as no step.
 //! Maps are held at their edges outside their axes.
 
-use hev_data::tables::Grid2;
+use hev_data::battery::PackMaps;
 
 use crate::lag::Decay;
 use serde::{Deserialize, Serialize};
@@ -131,19 +131,15 @@ pub struct Limits {
 /// The battery pack: `cells` identical cells in one string.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Battery {
-    cells: f64,
     /// Capacity Q_nom [A.s].
     capacity: f64,
     /// Pack capacitance [F].
     capacitance: f64,
     heat_capacity: f64,
     thermal_resistance: f64,
-    ocv: Grid2,
-    r_ohmic: Grid2,
-    r_charge_transfer: Grid2,
-    r_diffusion: Grid2,
-    /// The four circuit maps share their axes (one search per operating point).
-    shared_axes: bool,
+    /// U_oc and the resistances over SOC and temperature, pack values (hev_data's, as the
+    /// controller reads them).
+    maps: PackMaps,
     /// e^(−h/τ_th) of the thermal model for the internal step.
     thermal_decay: Decay,
     limits: Limits,
@@ -188,18 +184,11 @@ impl Battery {
     pub fn from_data(d: &hev_data::Battery) -> Self {
         let cells = d.cells_series.value;
         Battery {
-            cells,
             capacity: d.capacity.value * 3600.0,
             capacitance: d.capacitance.value / cells,
             heat_capacity: d.heat_capacity.value,
             thermal_resistance: d.thermal_resistance.value,
-            ocv: Grid2::new(&d.ocv),
-            r_ohmic: Grid2::new(&d.r_ohmic),
-            r_charge_transfer: Grid2::new(&d.r_charge_transfer),
-            r_diffusion: Grid2::new(&d.r_diffusion),
-            shared_axes: d.ocv.same_axes(&d.r_ohmic)
-                && d.ocv.same_axes(&d.r_charge_transfer)
-                && d.ocv.same_axes(&d.r_diffusion),
+            maps: PackMaps::new(d),
             thermal_decay: Decay::new(d.heat_capacity.value * d.thermal_resistance.value, f64::NAN),
             limits: Limits {
                 power_charge_max: d.power_charge_max.value,
@@ -245,34 +234,20 @@ impl Battery {
 
     /// Pack open-circuit voltage U_oc(SOC, ϑ) [V] (3.17).
     pub fn open_circuit_voltage(&self, soc: f64, temp: f64) -> f64 {
-        self.cells * self.ocv.eval(soc, temp)
+        self.maps.open_circuit_voltage(soc, temp)
     }
 
-    /// Pack circuit parameters at (SOC, ϑ).
+    /// Pack circuit parameters at (SOC, ϑ) (one search of the maps' axes).
     pub fn circuit(&self, soc: f64, temp: f64) -> Circuit {
-        let n = self.cells;
-        if self.shared_axes {
-            // One search for the four maps of the same operating point (same numbers).
-            let p = self.ocv.locate(soc, temp);
-            return Circuit {
-                u_oc: n * self.ocv.eval_at(p),
-                r_o: n * self.r_ohmic.eval_at(p),
-                r_rc: n * (self.r_diffusion.eval_at(p) + self.r_charge_transfer.eval_at(p)),
-                c: self.capacitance,
-            };
-        }
-        Circuit {
-            u_oc: n * self.ocv.eval(soc, temp),
-            r_o: n * self.r_ohmic.eval(soc, temp),
-            r_rc: n * (self.r_diffusion.eval(soc, temp) + self.r_charge_transfer.eval(soc, temp)),
-            c: self.capacitance,
-        }
+        let c = self.maps.circuit(soc, temp);
+        Circuit { u_oc: c.u_oc, r_o: c.r_o, r_rc: c.r_rc, c: self.capacitance }
     }
 
-    /// Pack internal resistance R_i = R_d + R_ct + R_o (3.15) [Ohm] (steady-state resistance).
+    /// Pack internal resistance R_i = R_d + R_ct + R_o (3.15) [Ohm] (steady-state resistance):
+    /// the data's and the controller's ([`PackMaps::internal_resistance`]); R_o + R_rc of
+    /// [`Self::circuit`] may differ from it in the last bit.
     pub fn internal_resistance(&self, soc: f64, temp: f64) -> f64 {
-        let c = self.circuit(soc, temp);
-        c.r_o + c.r_rc
+        self.maps.internal_resistance(soc, temp)
     }
 
     /// Terminal voltage U_bat = U_oc − R_o·I − U_RC [V] (3.17) at `current` [A, > 0 discharging].
@@ -298,8 +273,8 @@ impl Battery {
     /// Quasi-static variant: the current for `p_terminal` once the RC element has settled,
     /// (U_oc − R_i·I)·I = P, as the controller's quasistatic model uses it (thesis (3.99)–(3.101)).
     pub fn current_for_power_steady(&self, soc: f64, temp: f64, p_terminal: f64) -> CurrentForPower {
-        let c = self.circuit(soc, temp);
-        solve_power(c.u_oc, c.r_o + c.r_rc, p_terminal)
+        let (u_oc, r_i) = self.maps.voltage_and_resistance(soc, temp);
+        solve_power(u_oc, r_i, p_terminal)
     }
 
     /// The maximum terminal power available now, (U_oc − U_RC)²/(4R_o) [W].
