@@ -76,13 +76,7 @@ fn check_soc_temp_map(map: &Map2, key: &str, z_unit: &str, min: f64, max: f64) -
 impl Battery {
     /// Checks units, plausible ranges and sources; `section` is the TOML table name.
     pub fn check(&self, section: &str) -> Result<(), DataError> {
-        self.cells_series.check(&format!("{section}.cells_series"), "1", 1.0, 300.0)?;
-        if self.cells_series.value.fract() != 0.0 {
-            return Err(DataError(format!(
-                "{section}.cells_series: {} is not a whole number",
-                self.cells_series.value
-            )));
-        }
+        self.cells_series.check_whole(&format!("{section}.cells_series"), "1", 1.0, 300.0, "a whole number")?;
         self.cell_voltage_nominal.check(&format!("{section}.cell_voltage_nominal"), "V", 1.0, 5.0)?;
         self.capacity.check(&format!("{section}.capacity"), "A.h", 1.0, 500.0)?;
         self.capacitance.check(&format!("{section}.capacitance"), "F", 1.0, 1e7)?;

@@ -73,6 +73,16 @@ impl Quantity {
         }
         Ok(())
     }
+
+    /// [`Self::check`], and that the value is a whole number (a count or a switch); `what`
+    /// names the allowed values in the error ("a whole number", "0 or 1").
+    pub fn check_whole(&self, key: &str, unit: &str, min: f64, max: f64, what: &str) -> Result<(), DataError> {
+        self.check(key, unit, min, max)?;
+        if self.value.fract() != 0.0 {
+            return Err(DataError(format!("{key}: {} is not {what}", self.value)));
+        }
+        Ok(())
+    }
 }
 
 /// The whole data file.

@@ -52,10 +52,7 @@ impl Pcs {
     /// Checks units, plausible ranges and sources; `section` is the TOML table name.
     pub fn check(&self, section: &str) -> Result<(), DataError> {
         let k = |name: &str| format!("{section}.{name}");
-        self.soc_grid.check(&k("soc_grid"), "1", 2.0, 65536.0)?;
-        if self.soc_grid.value.fract() != 0.0 {
-            return Err(DataError(format!("{}: {} is not a whole number", k("soc_grid"), self.soc_grid.value)));
-        }
+        self.soc_grid.check_whole(&k("soc_grid"), "1", 2.0, 65536.0, "a whole number")?;
         self.dt.check(&k("dt"), "s", 0.01, 60.0)?;
         self.soc_final.check(&k("soc_final"), "1", 0.0, 1.0)?;
         self.final_soc_tolerance.check(&k("final_soc_tolerance"), "1", 1e-6, 0.2)?;
@@ -65,10 +62,7 @@ impl Pcs {
         self.start_time.check(&k("start_time"), "s", 0.0, 10.0)?;
         self.charge_power.check(&k("charge_power"), "W", 0.0, 100e3)?;
         self.battery_temperature.check(&k("battery_temperature"), "degC", -40.0, 60.0)?;
-        self.parallel_mode.check(&k("parallel_mode"), "1", 0.0, 1.0)?;
-        if self.parallel_mode.value.fract() != 0.0 {
-            return Err(DataError(format!("{}: {} is not 0 or 1", k("parallel_mode"), self.parallel_mode.value)));
-        }
+        self.parallel_mode.check_whole(&k("parallel_mode"), "1", 0.0, 1.0, "0 or 1")?;
         if self.infeasible_penalty.value <= self.final_soc_penalty.value {
             return Err(DataError(format!(
                 "{} {} kg must exceed {} {} kg (an infeasible point must cost more than any final-SOC miss)",

@@ -219,14 +219,7 @@ impl StrategyParameters {
         self.discharge_support_max.check(&k("discharge_support_max"), "W", 0.0, 200e3)?;
         self.ice_power_min.check(&k("ice_power_min"), "W", 0.0, 100e3)?;
         self.power_demand_filter.check(&k("power_demand_filter"), "s", 0.0, 10.0)?;
-        self.ecvt_line_points.check(&k("ecvt_line_points"), "1", 2.0, 2000.0)?;
-        if self.ecvt_line_points.value.fract() != 0.0 {
-            return Err(DataError(format!(
-                "{}: {} is not a whole number",
-                k("ecvt_line_points"),
-                self.ecvt_line_points.value
-            )));
-        }
+        self.ecvt_line_points.check_whole(&k("ecvt_line_points"), "1", 2.0, 2000.0, "a whole number")?;
         self.speed_rate_max.check(&k("speed_rate_max"), "rad/s2", 1.0, 1e5)?;
         self.eg_speed_gain.check(&k("eg_speed_gain"), "N.m.s/rad", 0.0, 1e3)?;
         self.eg_speed_integral_gain.check(&k("eg_speed_integral_gain"), "N.m/rad", 0.0, 1e5)?;
@@ -234,13 +227,7 @@ impl StrategyParameters {
         self.clutch_lock_slip.check(&k("clutch_lock_slip"), "rad/s", 0.0, 10.0)?;
         self.clutch_lock_time.check(&k("clutch_lock_time"), "s", 0.0, 5.0)?;
         // A 0/1 switch: its unit, its range and a whole number; `meaning` names the two values.
-        let switch = |q: &Quantity, name: &str, meaning: &str| {
-            q.check(&k(name), "1", 0.0, 1.0)?;
-            if q.value.fract() != 0.0 {
-                return Err(DataError(format!("{}: {} is not {meaning}", k(name), q.value)));
-            }
-            Ok(())
-        };
+        let switch = |q: &Quantity, name: &str, meaning: &str| q.check_whole(&k(name), "1", 0.0, 1.0, meaning);
         switch(&self.initial_layout_rule, "initial_layout_rule", "0 (free eCVT engine) or 1 (load following)")?;
         self.initial_charge_margin.check(&k("initial_charge_margin"), "W", 0.0, 200e3)?;
         switch(&self.charge_depleting, "charge_depleting", "0 (mode map) or 1 (charge depleting / charge sustaining)")?;

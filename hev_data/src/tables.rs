@@ -388,40 +388,11 @@ mod tests {
         locate_with(axis, v, |axis, v| axis.partition_point(|&a| a <= v).saturating_sub(1).min(axis.len() - 2))
     }
 
-    #[test]
-    fn counting_search_locates_as_the_bisection_did() {
+    /// The axes of the default data, a plateau, uneven and short axes, and one whose points
+    /// fall on bucket edges of rounded arithmetic.
+    fn test_axes() -> Vec<Vec<f64>> {
         let data = crate::VehicleData::default_data().unwrap();
-        let axes = [
-            data.battery.ocv.x.clone(),
-            data.battery.ocv.y.clone(),
-            data.traction_machine.efficiency.x.clone(),
-            data.engine.bsfc.x.clone(),
-            data.engine.bsfc.y.clone(),
-            data.engine.full_load.x.clone(),
-            data.engine.drag.x.clone(),
-            vec![0.0, 1.0, 1.0, 2.0],
-            vec![5.0],
-            vec![],
-        ];
-        for axis in &axes {
-            let (lo, hi) = (axis.first().copied().unwrap_or(0.0), axis.last().copied().unwrap_or(1.0));
-            let mut probes: Vec<f64> = axis.iter().flat_map(|&a| [a, a.next_down(), a.next_up()]).collect();
-            probes.extend((0..=1000).map(|k| lo - 1.0 + (hi - lo + 2.0) * f64::from(k) / 1000.0));
-            probes.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0]);
-            for v in probes {
-                let (i, f) = locate(axis, v);
-                let (i_ref, f_ref) = locate_by_bisection(axis, v);
-                assert_eq!((i, f.to_bits()), (i_ref, f_ref.to_bits()), "{axis:?} at {v}");
-            }
-        }
-        assert_eq!(locate(&[0.0, 1.0, 1.0, 2.0], 1.0), (2, 0.0), "a plateau: its last point");
-    }
-
-    /// Every probe of `counting_search_locates_as_the_bisection_did` on a prepared axis.
-    #[test]
-    fn prepared_axis_locates_as_the_search() {
-        let data = crate::VehicleData::default_data().unwrap();
-        let mut axes = vec![
+        vec![
             data.battery.ocv.x.clone(),
             data.battery.ocv.y.clone(),
             data.traction_machine.efficiency.x.clone(),
@@ -435,16 +406,45 @@ mod tests {
             vec![0.0, 1e-9, 1.0, 1e6],
             vec![5.0],
             vec![],
-        ];
-        // An axis whose points fall on bucket edges of rounded arithmetic.
-        axes.push((0..40).map(|k| 0.1 * f64::from(k)).collect());
-        for points in &axes {
+            (0..40).map(|k| 0.1 * f64::from(k)).collect(),
+        ]
+    }
+
+    /// Every breakpoint and its two neighbours, 5001 points from 1 below to 1 above the axis,
+    /// NaN, ±∞ and −0.
+    fn probes(points: &[f64]) -> Vec<f64> {
+        let (lo, hi) = (points.first().copied().unwrap_or(0.0), points.last().copied().unwrap_or(1.0));
+        let mut probes: Vec<f64> = points.iter().flat_map(|&a| [a, a.next_down(), a.next_up()]).collect();
+        probes.extend((0..=5000).map(|k| lo - 1.0 + (hi - lo + 2.0) * f64::from(k) / 5000.0));
+        probes.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0]);
+        probes
+    }
+
+    #[test]
+    fn counting_search_locates_as_the_bisection_did() {
+        for axis in &test_axes() {
+            for v in probes(axis) {
+                let (i, f) = locate(axis, v);
+                let (i_ref, f_ref) = locate_by_bisection(axis, v);
+                assert_eq!((i, f.to_bits()), (i_ref, f_ref.to_bits()), "{axis:?} at {v}");
+            }
+        }
+        assert_eq!(locate(&[0.0, 1.0, 1.0, 2.0], 1.0), (2, 0.0), "a plateau: its last point");
+        // The ends, which the two share (`locate_with`): held, fraction 0 and 1.
+        let axis = [1.0, 2.0, 4.0];
+        for (v, at) in [(0.5, (0, 0.0)), (1.0, (0, 0.0)), (f64::NAN, (0, 0.0)), (4.0, (1, 1.0)), (9.0, (1, 1.0))] {
+            assert_eq!(locate(&axis, v), at, "{v}");
+        }
+        assert_eq!(locate(&axis, 3.0), (1, 0.5));
+        assert_eq!(locate(&[5.0], 7.0), (0, 0.0), "a single point");
+    }
+
+    /// Every probe of `counting_search_locates_as_the_bisection_did` on a prepared axis.
+    #[test]
+    fn prepared_axis_locates_as_the_search() {
+        for points in &test_axes() {
             let axis = Axis::new(points);
-            let (lo, hi) = (points.first().copied().unwrap_or(0.0), points.last().copied().unwrap_or(1.0));
-            let mut probes: Vec<f64> = points.iter().flat_map(|&a| [a, a.next_down(), a.next_up()]).collect();
-            probes.extend((0..=5000).map(|k| lo - 1.0 + (hi - lo + 2.0) * f64::from(k) / 5000.0));
-            probes.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0]);
-            for v in probes {
+            for v in probes(points) {
                 let (i, f) = axis.locate(v);
                 let (i_ref, f_ref) = locate(points, v);
                 assert_eq!((i, f.to_bits()), (i_ref, f_ref.to_bits()), "{points:?} at {v}");
