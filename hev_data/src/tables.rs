@@ -73,8 +73,13 @@ fn check_unit(key: &str, which: &str, given: &str, expected: &str) -> Result<(),
 }
 
 /// Position of `v` on `axis`: the lower index and the fraction towards the next point,
-/// clamped to the axis ends.
-fn locate(axis: &[f64], v: f64) -> (usize, f64) {
+/// clamped to the axis ends (index 0 and fraction 0 at and below the first point, for NaN and
+/// on an axis of fewer than 2 points; index n − 2 and fraction 1 at and beyond the last).
+/// Between the ends `interior(axis, v)` finds the lower index, the largest i with
+/// axis[i] ≤ v (axis[0] < v < axis[n − 1] there): every search of this module ends here, so
+/// they differ only in how they find i.
+#[inline]
+fn locate_with(axis: &[f64], v: f64, interior: impl FnOnce(&[f64], f64) -> usize) -> (usize, f64) {
     let n = axis.len();
     if n < 2 || v <= axis[0] || v.is_nan() {
         return (0, 0.0);
@@ -82,12 +87,18 @@ fn locate(axis: &[f64], v: f64) -> (usize, f64) {
     if v >= axis[n - 1] {
         return (n - 2, 1.0);
     }
-    // axis[0] < v < axis[n − 1]: the lower index is the number of inner breakpoints at or
-    // below v. Axes are short (tens of points), so counting all of them (a loop without
-    // branches that vectorises) is faster than a binary search's unpredictable branches,
-    // and gives the same index on a non-decreasing axis.
-    let i = axis[1..n - 1].iter().map(|&a| usize::from(a <= v)).sum::<usize>();
+    let i = interior(axis, v);
     (i, (v - axis[i]) / (axis[i + 1] - axis[i]))
+}
+
+/// Position of `v` on `axis`: the lower index and the fraction towards the next point,
+/// clamped to the axis ends ([`locate_with`]).
+fn locate(axis: &[f64], v: f64) -> (usize, f64) {
+    // The lower index is the number of inner breakpoints at or below v. Axes are short
+    // (tens of points), so counting all of them (a loop without branches that vectorises)
+    // is faster than a binary search's unpredictable branches, and gives the same index on
+    // a non-decreasing axis.
+    locate_with(axis, v, |axis, v| axis[1..axis.len() - 1].iter().map(|&a| usize::from(a <= v)).sum::<usize>())
 }
 
 impl Curve {
@@ -255,26 +266,21 @@ impl Axis {
     /// the axis ends — `locate(points, v)` bit for bit.
     #[inline]
     pub fn locate(&self, v: f64) -> (usize, f64) {
-        let axis = &self.points[..];
-        let n = axis.len();
-        if n < 2 || v <= axis[0] || v.is_nan() {
-            return (0, 0.0);
-        }
-        if v >= axis[n - 1] {
-            return (n - 2, 1.0);
-        }
-        // axis[0] < v < axis[n − 1]. The guess may be off (several points in one bucket,
-        // the bucket of v by rounded arithmetic); the steps below make it the largest index
-        // with axis[i] ≤ v, the index of the search, from any start.
-        let bucket = ((v - axis[0]) * self.scale) as usize;
-        let mut i = self.guess.get(bucket).or(self.guess.last()).map_or(0, |&g| g as usize).min(n - 2);
-        while i < n - 2 && axis[i + 1] <= v {
-            i += 1;
-        }
-        while i > 0 && axis[i] > v {
-            i -= 1;
-        }
-        (i, (v - axis[i]) / (axis[i + 1] - axis[i]))
+        locate_with(&self.points, v, |axis, v| {
+            // The guess may be off (several points in one bucket, the bucket of v by rounded
+            // arithmetic); the steps below make it the largest index with axis[i] ≤ v, the
+            // index of the search, from any start.
+            let n = axis.len();
+            let bucket = ((v - axis[0]) * self.scale) as usize;
+            let mut i = self.guess.get(bucket).or(self.guess.last()).map_or(0, |&g| g as usize).min(n - 2);
+            while i < n - 2 && axis[i + 1] <= v {
+                i += 1;
+            }
+            while i > 0 && axis[i] > v {
+                i -= 1;
+            }
+            i
+        })
     }
 }
 
@@ -379,51 +385,14 @@ mod tests {
 
     /// The search of `locate` before it counted breakpoints: a binary search.
     fn locate_by_bisection(axis: &[f64], v: f64) -> (usize, f64) {
-        let n = axis.len();
-        if n < 2 || v <= axis[0] || v.is_nan() {
-            return (0, 0.0);
-        }
-        if v >= axis[n - 1] {
-            return (n - 2, 1.0);
-        }
-        let i = axis.partition_point(|&a| a <= v).saturating_sub(1).min(n - 2);
-        (i, (v - axis[i]) / (axis[i + 1] - axis[i]))
+        locate_with(axis, v, |axis, v| axis.partition_point(|&a| a <= v).saturating_sub(1).min(axis.len() - 2))
     }
 
-    #[test]
-    fn counting_search_locates_as_the_bisection_did() {
+    /// The axes of the default data, a plateau, uneven and short axes, and one whose points
+    /// fall on bucket edges of rounded arithmetic.
+    fn test_axes() -> Vec<Vec<f64>> {
         let data = crate::VehicleData::default_data().unwrap();
-        let axes = [
-            data.battery.ocv.x.clone(),
-            data.battery.ocv.y.clone(),
-            data.traction_machine.efficiency.x.clone(),
-            data.engine.bsfc.x.clone(),
-            data.engine.bsfc.y.clone(),
-            data.engine.full_load.x.clone(),
-            data.engine.drag.x.clone(),
-            vec![0.0, 1.0, 1.0, 2.0],
-            vec![5.0],
-            vec![],
-        ];
-        for axis in &axes {
-            let (lo, hi) = (axis.first().copied().unwrap_or(0.0), axis.last().copied().unwrap_or(1.0));
-            let mut probes: Vec<f64> = axis.iter().flat_map(|&a| [a, a.next_down(), a.next_up()]).collect();
-            probes.extend((0..=1000).map(|k| lo - 1.0 + (hi - lo + 2.0) * f64::from(k) / 1000.0));
-            probes.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0]);
-            for v in probes {
-                let (i, f) = locate(axis, v);
-                let (i_ref, f_ref) = locate_by_bisection(axis, v);
-                assert_eq!((i, f.to_bits()), (i_ref, f_ref.to_bits()), "{axis:?} at {v}");
-            }
-        }
-        assert_eq!(locate(&[0.0, 1.0, 1.0, 2.0], 1.0), (2, 0.0), "a plateau: its last point");
-    }
-
-    /// Every probe of `counting_search_locates_as_the_bisection_did` on a prepared axis.
-    #[test]
-    fn prepared_axis_locates_as_the_search() {
-        let data = crate::VehicleData::default_data().unwrap();
-        let mut axes = vec![
+        vec![
             data.battery.ocv.x.clone(),
             data.battery.ocv.y.clone(),
             data.traction_machine.efficiency.x.clone(),
@@ -437,16 +406,45 @@ mod tests {
             vec![0.0, 1e-9, 1.0, 1e6],
             vec![5.0],
             vec![],
-        ];
-        // An axis whose points fall on bucket edges of rounded arithmetic.
-        axes.push((0..40).map(|k| 0.1 * f64::from(k)).collect());
-        for points in &axes {
+            (0..40).map(|k| 0.1 * f64::from(k)).collect(),
+        ]
+    }
+
+    /// Every breakpoint and its two neighbours, 5001 points from 1 below to 1 above the axis,
+    /// NaN, ±∞ and −0.
+    fn probes(points: &[f64]) -> Vec<f64> {
+        let (lo, hi) = (points.first().copied().unwrap_or(0.0), points.last().copied().unwrap_or(1.0));
+        let mut probes: Vec<f64> = points.iter().flat_map(|&a| [a, a.next_down(), a.next_up()]).collect();
+        probes.extend((0..=5000).map(|k| lo - 1.0 + (hi - lo + 2.0) * f64::from(k) / 5000.0));
+        probes.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0]);
+        probes
+    }
+
+    #[test]
+    fn counting_search_locates_as_the_bisection_did() {
+        for axis in &test_axes() {
+            for v in probes(axis) {
+                let (i, f) = locate(axis, v);
+                let (i_ref, f_ref) = locate_by_bisection(axis, v);
+                assert_eq!((i, f.to_bits()), (i_ref, f_ref.to_bits()), "{axis:?} at {v}");
+            }
+        }
+        assert_eq!(locate(&[0.0, 1.0, 1.0, 2.0], 1.0), (2, 0.0), "a plateau: its last point");
+        // The ends, which the two share (`locate_with`): held, fraction 0 and 1.
+        let axis = [1.0, 2.0, 4.0];
+        for (v, at) in [(0.5, (0, 0.0)), (1.0, (0, 0.0)), (f64::NAN, (0, 0.0)), (4.0, (1, 1.0)), (9.0, (1, 1.0))] {
+            assert_eq!(locate(&axis, v), at, "{v}");
+        }
+        assert_eq!(locate(&axis, 3.0), (1, 0.5));
+        assert_eq!(locate(&[5.0], 7.0), (0, 0.0), "a single point");
+    }
+
+    /// Every probe of `counting_search_locates_as_the_bisection_did` on a prepared axis.
+    #[test]
+    fn prepared_axis_locates_as_the_search() {
+        for points in &test_axes() {
             let axis = Axis::new(points);
-            let (lo, hi) = (points.first().copied().unwrap_or(0.0), points.last().copied().unwrap_or(1.0));
-            let mut probes: Vec<f64> = points.iter().flat_map(|&a| [a, a.next_down(), a.next_up()]).collect();
-            probes.extend((0..=5000).map(|k| lo - 1.0 + (hi - lo + 2.0) * f64::from(k) / 5000.0));
-            probes.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0]);
-            for v in probes {
+            for v in probes(points) {
                 let (i, f) = axis.locate(v);
                 let (i_ref, f_ref) = locate(points, v);
                 assert_eq!((i, f.to_bits()), (i_ref, f_ref.to_bits()), "{points:?} at {v}");
