@@ -196,3 +196,102 @@ fn names_that_are_not_in_the_code_are_reported() {
         ["hev_pcs/src/follower.rs", "hevsim/"]
     );
 }
+
+/// One row of the page's crate table.
+#[derive(Debug)]
+struct CrateRow {
+    line: usize,
+    layer: u32,
+    name: String,
+    folder: String,
+    uses: BTreeSet<String>,
+}
+
+/// The rows of the table under "## Crates": `| layer | crate | folder | what | uses |`.
+fn crate_table(page: &str) -> Vec<CrateRow> {
+    let unquote = |s: &str| s.trim().trim_matches('`').to_owned();
+    let section = page.split("## Crates").nth(1).and_then(|s| s.split("\n## ").next()).unwrap_or("");
+    let first = page.lines().position(|l| l.starts_with("## Crates")).unwrap_or(0);
+    section
+        .lines()
+        .enumerate()
+        .filter_map(|(k, l)| {
+            let cells: Vec<&str> = l.trim().strip_prefix('|')?.strip_suffix('|')?.split('|').collect();
+            let layer = cells.first()?.trim().parse().ok()?;
+            let [_, name, folder, _, uses] = cells[..] else { return None };
+            let uses = uses.split(',').map(unquote).filter(|u| !u.is_empty() && u != "—").collect();
+            Some(CrateRow { line: first + k + 1, layer, name: unquote(name), folder: unquote(folder), uses })
+        })
+        .collect()
+}
+
+/// A crate's package name and the workspace crates of its `[dependencies]`.
+fn cargo_dependencies(folder: &Path, workspace: &BTreeSet<String>) -> (String, BTreeSet<String>) {
+    let text = std::fs::read_to_string(folder.join("Cargo.toml")).unwrap();
+    let manifest: toml::Table = text.parse().unwrap();
+    let name = manifest["package"]["name"].as_str().unwrap().to_owned();
+    let deps = manifest
+        .get("dependencies")
+        .and_then(|d| d.as_table())
+        .map(|d| d.keys().filter(|k| workspace.contains(*k)).cloned().collect())
+        .unwrap_or_default();
+    (name, deps)
+}
+
+#[test]
+fn the_crate_table_is_the_dependency_graph_and_runs_only_down() {
+    let page = std::fs::read_to_string(root().join("docs").join("architecture.md")).unwrap();
+    let rows = crate_table(&page);
+    let workspace: toml::Table = std::fs::read_to_string(root().join("Cargo.toml")).unwrap().parse().unwrap();
+    let mut folders: Vec<String> = workspace["workspace"]["members"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| format!("{}/", m.as_str().unwrap()))
+        .collect();
+    folders.push("python/".into());
+    let names: BTreeSet<String> = rows.iter().map(|r| r.name.clone()).collect();
+    let mut in_table: Vec<String> = rows.iter().map(|r| r.folder.clone()).collect();
+    in_table.sort();
+    folders.sort();
+    assert_eq!(in_table, folders, "the table's folders are not the workspace's crates and python/");
+    let layer_of = |name: &str| rows.iter().find(|r| r.name == name).map(|r| r.layer);
+    let mut problems = Vec::new();
+    for row in &rows {
+        let (package, deps) = cargo_dependencies(&root().join(&row.folder), &names);
+        if package != row.name {
+            problems.push(format!("line {}: {} is package {package}", row.line, row.folder));
+        }
+        if deps != row.uses {
+            problems.push(format!(
+                "line {}: {} uses {deps:?} (Cargo.toml), the page says {:?}",
+                row.line, row.name, row.uses
+            ));
+        }
+        for dep in &deps {
+            if !matches!(layer_of(dep), Some(l) if l < row.layer) {
+                problems.push(format!(
+                    "line {}: {} (layer {}) uses {dep} of layer {:?}",
+                    row.line,
+                    row.name,
+                    row.layer,
+                    layer_of(dep)
+                ));
+            }
+        }
+    }
+    assert!(problems.is_empty(), "docs/architecture.md, crate table:\n{}", problems.join("\n"));
+}
+
+/// The table reader takes layer, crate, folder and uses from each row of the section (a
+/// "—" is no use) and nothing from the sections after it.
+#[test]
+fn the_crate_table_reader_sees_a_wrong_row() {
+    let page = "## Crates\n| layer | crate | folder | what | uses |\n|---|---|---|---|---|\n\
+                | 0 | `a` | `a/` | x | — |\n| 1 | `b` | `b/` | y, with a comma-free text | `a`, `c` |\n## Next\n| 9 | `z` | `z/` | no | — |\n";
+    let rows = crate_table(page);
+    assert_eq!(rows.len(), 2, "{rows:?}");
+    assert_eq!((rows[1].layer, rows[1].name.as_str(), rows[1].folder.as_str()), (1, "b", "b/"));
+    assert_eq!(rows[1].uses, BTreeSet::from(["a".to_owned(), "c".to_owned()]));
+    assert!(rows[0].uses.is_empty());
+}
