@@ -129,7 +129,7 @@ impl Model for Hcu {
                 values[PCS_DT],
                 style,
             )
-            .map_err(ModelError)?;
+            .map_err(|e| ModelError(e.to_string()))?;
             env.log.event(&format!(
                 "PCS: cycle '{}' precalculated ({} steps of {} s, style {style}), cost-to-go on {} SOC points",
                 p.cycle_name,
@@ -159,7 +159,7 @@ impl Model for Hcu {
         io[STYLE] = self.style_fixed.unwrap_or(STYLE_DEFAULT);
         let pcs = match &self.pcs {
             Some(p) => {
-                let (run, first_on, warning) = p.plan(io[SOC], t0).map_err(ModelError)?;
+                let (run, first_on, warning) = p.plan(io[SOC], t0).map_err(|e| ModelError(e.to_string()))?;
                 if let Some(w) = warning {
                     log.warning(&w);
                 }

@@ -19,3 +19,29 @@ pub enum PcsError {
     #[error("PCS: {0}")]
     Input(String),
 }
+
+/// Why the HCU's PCS follower cannot be set up or cannot plan (the HCU logs the text).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FollowerError {
+    /// Strategy 2 without a cycle to plan over.
+    #[error(
+        "strategy 2 (predictive charging) needs the drive cycle: set pcs_cycle_file to a cycle CSV \
+         (hevsim run --strategy 2 --cycle FILE sets it)"
+    )]
+    NoCycleFile,
+    /// The cycle file cannot be read.
+    #[error("pcs_cycle_file: {0}")]
+    CycleFile(#[from] hev_cycle::CycleError),
+    /// The cycle was read, but its power profile cannot be made.
+    #[error("pcs_cycle_file {file}: {source}")]
+    Profile { file: String, source: PcsError },
+    /// A grid size that is not a count of points.
+    #[error("pcs_soc_grid = {0} must be positive")]
+    Grid(i32),
+    /// The DP over the cycle failed.
+    #[error(transparent)]
+    Solver(#[from] PcsError),
+    /// The forward pass from the measured SOC failed.
+    #[error("PCS over '{cycle}' from SOC {soc}: {source}")]
+    Plan { cycle: String, soc: f64, source: PcsError },
+}

@@ -22,7 +22,7 @@ use hev_data::engine::EcvtLine;
 use hev_data::VehicleData;
 use serde::{Deserialize, Serialize};
 
-use crate::{CycleProfile, DpOptions, DpSolver, QuasistaticModel, StyleLine};
+use crate::{CycleProfile, DpOptions, DpSolver, FollowerError, QuasistaticModel, StyleLine};
 
 /// The solved DP of one cycle: everything the run-time policy needs.
 #[derive(Clone, Debug)]
@@ -60,36 +60,34 @@ impl Follower {
         soc_final: f64,
         dt: f64,
         style: f64,
-    ) -> Result<Follower, String> {
+    ) -> Result<Follower, FollowerError> {
         if cycle_file.trim().is_empty() {
-            return Err("strategy 2 (predictive charging) needs the drive cycle: set pcs_cycle_file to a cycle CSV \
-                        (hevsim run --strategy 2 --cycle FILE sets it)"
-                .to_owned());
+            return Err(FollowerError::NoCycleFile);
         }
-        let cycle = Cycle::from_csv_file(cycle_file).map_err(|e| format!("pcs_cycle_file: {e}"))?;
+        let cycle = Cycle::from_csv_file(cycle_file)?;
         let model = QuasistaticModel::with_ecvt_line(data, line.clone());
         let profile = model
             .profile(&cycle, dt, style, &StyleLine::from_data(data))
-            .map_err(|e| format!("pcs_cycle_file {cycle_file}: {e}"))?;
-        let grid = usize::try_from(grid).map_err(|_| format!("pcs_soc_grid = {grid} must be positive"))?;
+            .map_err(|source| FollowerError::Profile { file: cycle_file.to_owned(), source })?;
+        let grid = usize::try_from(grid).map_err(|_| FollowerError::Grid(grid))?;
         let mut options = DpOptions::from_data(data, soc_final);
         options.grid = grid;
         options.soc_final = soc_final;
         options.accept_higher_final_soc = true;
-        let mut solver = DpSolver::new(profile.len(), grid, options.layers(&model)).map_err(|e| format!("PCS: {e}"))?;
-        solver.backward(&model, &profile, &options).map_err(|e| format!("PCS: {e}"))?;
+        let mut solver = DpSolver::new(profile.len(), grid, options.layers(&model))?;
+        solver.backward(&model, &profile, &options)?;
         Ok(Follower { model, profile, solver, options, cycle_name: cycle.name().to_owned() })
     }
 
     /// The forward pass from the actual `soc` at `t0`: the run-time memory with the planned
     /// SOC, the plan's first decision, and the verdict's warning when the final SOC misses
     /// the target window.
-    pub fn plan(&self, soc: f64, t0: f64) -> Result<(FollowerState, bool, Option<String>), String> {
+    pub fn plan(&self, soc: f64, t0: f64) -> Result<(FollowerState, bool, Option<String>), FollowerError> {
         let mut options = self.options.clone();
         options.soc_init = soc;
         let (plan, verdict) =
             crate::forward_with_verdict(&self.solver, &self.model, &self.profile, &options, &crate::HCU_OPTIONS)
-                .map_err(|e| format!("PCS over '{}' from SOC {soc}: {e}", self.cycle_name))?;
+                .map_err(|source| FollowerError::Plan { cycle: self.cycle_name.clone(), soc, source })?;
         let warning = verdict.map(|w| format!("PCS over '{}': {w}", self.cycle_name));
         let first = plan.schedule.first().copied().unwrap_or(false);
         Ok((FollowerState { plan_soc: plan.soc, t0, step: None, ice_on: options.ice_initially_on }, first, warning))
@@ -124,5 +122,61 @@ impl Follower {
             run.step = Some(k);
         }
         (run.ice_on, plan_soc)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    // Test helpers may unwrap: a failure there is a failed test.
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+    use super::*;
+    use crate::PcsError;
+
+    /// `configure` with the default vehicle, `dt` 1 s and mid style.
+    fn configure(cycle_file: &str, grid: i32) -> Result<Follower, FollowerError> {
+        let data = VehicleData::default_data().unwrap();
+        let line = data.engine.ecvt_line(data.strategy.ecvt_line_points.value as usize);
+        Follower::configure(&data, &line, cycle_file, grid, 0.3, 1.0, 0.5)
+    }
+
+    fn cycle(name: &str) -> String {
+        format!("{}/../cycles/{name}", env!("CARGO_MANIFEST_DIR"))
+    }
+
+    /// Each way the set-up can fail is its own variant, and its text says what to set.
+    #[test]
+    fn set_up_errors_name_the_parameter() {
+        let e = configure(" ", 64).err().unwrap();
+        assert_eq!(e, FollowerError::NoCycleFile);
+        assert!(e.to_string().contains("set pcs_cycle_file"), "{e}");
+
+        let e = configure("/nonexistent/cycle.csv", 64).err().unwrap();
+        assert!(matches!(e, FollowerError::CycleFile(_)), "{e:?}");
+        assert!(
+            e.to_string().starts_with("pcs_cycle_file: ") && e.to_string().contains("/nonexistent/cycle.csv"),
+            "{e}"
+        );
+
+        let e = configure(&cycle("nedc.csv"), -3).err().unwrap();
+        assert_eq!((e.clone(), e.to_string()), (FollowerError::Grid(-3), "pcs_soc_grid = -3 must be positive".into()));
+
+        // The solver's own error, once prefixed (it was "PCS: PCS: …" while the errors were
+        // strings).
+        let e = configure(&cycle("nedc.csv"), 1).err().unwrap();
+        assert!(matches!(e, FollowerError::Solver(PcsError::InvalidArgument(_))), "{e:?}");
+        assert!(e.to_string().starts_with("PCS: invalid argument: grid = 1"), "{e}");
+    }
+
+    /// A follower that was set up plans from any SOC in the window and says from where.
+    #[test]
+    fn a_configured_follower_plans_and_a_nan_soc_is_an_error_naming_the_cycle() {
+        let f = configure(&cycle("nedc.csv"), 32).unwrap();
+        let (state, _, _) = f.plan(0.6, 0.0).unwrap();
+        assert_eq!(state.plan_soc.first().copied(), Some(0.6));
+        match f.plan(f64::NAN, 0.0) {
+            Err(FollowerError::Plan { cycle, soc, .. }) => assert!(cycle == f.cycle_name && soc.is_nan()),
+            other => panic!("a NaN SOC gave {other:?}"),
+        }
     }
 }

@@ -26,7 +26,7 @@ pub mod follower;
 pub mod quasistatic;
 
 pub use dp::{solve, Decision, DpOptions, DpSolver, PcsPlan, MAX_COST_TO_GO};
-pub use error::PcsError;
+pub use error::{FollowerError, PcsError};
 pub use follower::{Follower, FollowerState};
 pub use quasistatic::{CycleProfile, EcvtOptimal, EngineSpeedLine, QuasistaticModel, StepPoint, StyleLine, Trajectory};
 
