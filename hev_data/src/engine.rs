@@ -8,7 +8,7 @@
 
 use serde::Deserialize;
 
-use crate::tables::{Curve, Grid2, Map2};
+use crate::tables::{interp_first_of_plateau, Curve, Grid2, Map2};
 use crate::{DataError, Quantity};
 
 /// 1 g/(kW.h) in kg/J.
@@ -79,62 +79,38 @@ pub struct EcvtLine {
     pub bsfc: Vec<f64>,
 }
 
-/// Linear interpolation of `ys` over `xs` at `x`, held at the ends. `xs` must be
-/// non-decreasing; on a plateau (equal neighbours) the first point of the plateau is used.
-/// Binary search: the HCU looks the line up every step.
-fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    let n = xs.len().min(ys.len());
-    if n == 0 {
-        return 0.0;
-    }
-    if x.is_nan() || x <= xs[0] {
-        return ys[0];
-    }
-    if x >= xs[n - 1] {
-        return ys[n - 1];
-    }
-    // First point at or beyond x; its predecessor lies below x, so the segment is not flat.
-    let i = xs[..n].partition_point(|&a| a < x).clamp(1, n - 1);
-    let (a, b) = (xs[i - 1], xs[i]);
-    if b > a {
-        ys[i - 1] + (x - a) / (b - a) * (ys[i] - ys[i - 1])
-    } else {
-        ys[i]
-    }
-}
-
 impl EcvtLine {
     /// Speed of the line for brake power `p` [W → rad/s].
     pub fn speed_at_power(&self, p: f64) -> f64 {
-        interp(&self.power, &self.speed, p)
+        interp_first_of_plateau(&self.power, &self.speed, p)
     }
 
     /// Torque of the line for brake power `p` [W → N.m].
     pub fn torque_at_power(&self, p: f64) -> f64 {
-        interp(&self.power, &self.torque, p)
+        interp_first_of_plateau(&self.power, &self.torque, p)
     }
 
     /// BSFC of the line for brake power `p` [W → g/(kW.h)].
     pub fn bsfc_at_power(&self, p: f64) -> f64 {
-        interp(&self.power, &self.bsfc, p)
+        interp_first_of_plateau(&self.power, &self.bsfc, p)
     }
 
     /// Power of the line at engine speed `omega` [rad/s → W]. The line's speed is
     /// non-decreasing with power; where it stays at one speed (at idle speed, for the
     /// smallest powers) the lowest power of that plateau is returned.
     pub fn power_at_speed(&self, omega: f64) -> f64 {
-        interp(&self.speed, &self.power, omega)
+        interp_first_of_plateau(&self.speed, &self.power, omega)
     }
 
     /// Torque of the line at engine speed `omega` [rad/s → N.m] (plateaus as in
     /// [`EcvtLine::power_at_speed`]).
     pub fn torque_at_speed(&self, omega: f64) -> f64 {
-        interp(&self.speed, &self.torque, omega)
+        interp_first_of_plateau(&self.speed, &self.torque, omega)
     }
 
     /// BSFC of the line at engine speed `omega` [rad/s → g/(kW.h)].
     pub fn bsfc_at_speed(&self, omega: f64) -> f64 {
-        interp(&self.speed, &self.bsfc, omega)
+        interp_first_of_plateau(&self.speed, &self.bsfc, omega)
     }
 }
 

@@ -9,6 +9,14 @@
 //!
 //! Axes must be strictly increasing and finite, and every table must have the size of its
 //! axes; outside the axes the value is held at the edge (no extrapolation).
+//!
+//! This is the one interpolation module of the models: [`Curve`] and [`Map2`] for the data
+//! file's tables, [`Axis`] and [`Grid2`] for the look-ups of every time step (the same bits,
+//! found faster), [`interp`] for traces and [`interp_first_of_plateau`] for the eCVT line.
+//! Two look-ups live elsewhere on purpose: `hev_cycle` samples a cycle from the last sample
+//! it found (a crate of the lowest layer, it does not depend on this one), and the DP's
+//! cost-to-go interpolation in `hev_pcs` runs on a uniform SOC grid without a search, inside
+//! its vectorised kernel.
 
 use serde::Deserialize;
 
@@ -215,6 +223,33 @@ pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     }
     let (a, b) = (xs[i - 1], xs[i]);
     ys[i - 1] + (x - a) / (b - a) * (ys[i] - ys[i - 1])
+}
+
+/// Linear interpolation of `ys` over `xs` at `x`, held at the ends. `xs` must be
+/// non-decreasing; on a plateau (equal neighbours) the first point of the plateau is used.
+/// Binary search: the HCU looks the eCVT line up every step. Apart from [`interp`] for the
+/// plateaus of the eCVT line (equal powers at neighbouring points, where the first point must
+/// win), and because at a breakpoint x = xs[i] it computes ys[i−1] + 1·(ys[i] − ys[i−1]),
+/// which may differ from ys[i] in the last bit: the controller keeps these bits.
+pub fn interp_first_of_plateau(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    let n = xs.len().min(ys.len());
+    if n == 0 {
+        return 0.0;
+    }
+    if x.is_nan() || x <= xs[0] {
+        return ys[0];
+    }
+    if x >= xs[n - 1] {
+        return ys[n - 1];
+    }
+    // First point at or beyond x; its predecessor lies below x, so the segment is not flat.
+    let i = xs[..n].partition_point(|&a| a < x).clamp(1, n - 1);
+    let (a, b) = (xs[i - 1], xs[i]);
+    if b > a {
+        ys[i - 1] + (x - a) / (b - a) * (ys[i] - ys[i - 1])
+    } else {
+        ys[i]
+    }
 }
 
 /// Buckets per axis interval of an [`Axis`]'s index table.
@@ -450,6 +485,20 @@ mod tests {
                 assert_eq!((i, f.to_bits()), (i_ref, f_ref.to_bits()), "{points:?} at {v}");
             }
         }
+    }
+
+    /// On a plateau the first point wins, NaN and the ends are held, and between points it
+    /// is the straight line.
+    #[test]
+    fn interp_first_of_plateau_takes_the_plateau_s_first_point() {
+        let (xs, ys) = ([0.0, 1.0, 1.0, 3.0], [10.0, 20.0, 40.0, 60.0]);
+        assert_eq!(interp_first_of_plateau(&xs, &ys, 1.0), 20.0);
+        assert_eq!(interp(&xs, &ys, 1.0), 40.0, "tables::interp takes the plateau's last point");
+        assert_eq!(interp_first_of_plateau(&xs, &ys, 0.5), 15.0);
+        assert_eq!(interp_first_of_plateau(&xs, &ys, 2.0), 50.0);
+        assert_eq!(interp_first_of_plateau(&xs, &ys, f64::NAN), 10.0);
+        assert_eq!((interp_first_of_plateau(&xs, &ys, -1.0), interp_first_of_plateau(&xs, &ys, 9.0)), (10.0, 60.0));
+        assert_eq!(interp_first_of_plateau(&[], &[], 1.0), 0.0);
     }
 
     #[test]
