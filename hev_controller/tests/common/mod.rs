@@ -5,6 +5,8 @@
 
 use std::path::PathBuf;
 
+pub mod survey;
+
 use hev_controller::{Inputs, Outputs, Strategy, StrategyState};
 use hev_cycle::Cycle;
 use hev_plant::{Plant, PlantInputs, PlantState};
