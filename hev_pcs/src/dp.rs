@@ -275,7 +275,7 @@ fn recursion_chunk_body(
     s: &StepData,
     next: &[f64],
     start: usize,
-    out: &mut Outputs,
+    out: &mut CostToGoRows,
     g: usize,
     layers: usize,
     scratch: &mut [f64],
@@ -309,7 +309,7 @@ fn costs(
     next: &[f64],
     start: usize,
     pos: &Positions,
-    out: &mut Outputs,
+    out: &mut CostToGoRows,
     g: usize,
     layers: usize,
     from: usize,
@@ -355,7 +355,7 @@ unsafe fn recursion_chunk_avx2(
     s: &StepData,
     next: &[f64],
     start: usize,
-    out: &mut Outputs,
+    out: &mut CostToGoRows,
     g: usize,
     layers: usize,
     scratch: &mut [f64],
@@ -426,7 +426,7 @@ unsafe fn costs_avx2(
     next: &[f64],
     start: usize,
     pos: &Positions,
-    out: &mut Outputs,
+    out: &mut CostToGoRows,
     g: usize,
     layers: usize,
 ) -> usize {
@@ -481,7 +481,7 @@ fn recursion_chunk(
     s: &StepData,
     next: &[f64],
     start: usize,
-    out: &mut Outputs,
+    out: &mut CostToGoRows,
     g: usize,
     layers: usize,
     scratch: &mut [f64],
@@ -497,7 +497,7 @@ fn recursion_chunk(
 /// Where one part of a step's recursion writes J_k: the f64 values the next step reads
 /// (`cost0`, `cost1`) and the stored f32 rows (`j0`, `j1`), per layer; layer 1's are empty
 /// with one layer.
-struct Outputs<'a> {
+struct CostToGoRows<'a> {
     cost0: &'a mut [f64],
     cost1: &'a mut [f64],
     j0: &'a mut [f32],
@@ -514,7 +514,7 @@ fn recursion_part(
     s: &StepData,
     next: &[f64],
     start: usize,
-    out: Outputs,
+    out: CostToGoRows,
     g: usize,
     layers: usize,
     scratch: &mut [f64],
@@ -523,7 +523,7 @@ fn recursion_part(
     let mut a = 0;
     while a < m {
         let b = (a + CHUNK).min(m);
-        let mut chunk = Outputs {
+        let mut chunk = CostToGoRows {
             cost0: &mut out.cost0[a..b],
             cost1: if layers == 2 { &mut out.cost1[a..b] } else { &mut [] },
             j0: &mut out.j0[a..b],
@@ -774,11 +774,11 @@ impl DpSolver {
             let (cur0, cur1) = self.cur.split_at_mut(g);
             let base = k * layers * g;
             let (j0, j1) = self.j[base..base + layers * g].split_at_mut(g);
-            let task = |p: usize, out: Outputs, scratch: &mut [f64]| {
+            let task = |p: usize, out: CostToGoRows, scratch: &mut [f64]| {
                 recursion_part(&nodes, &limits, &step, next, p * part, out, g, layers, scratch)
             };
             if !parallel {
-                let out = Outputs { cost0: cur0, cost1: cur1, j0, j1 };
+                let out = CostToGoRows { cost0: cur0, cost1: cur1, j0, j1 };
                 recursion_part(&nodes, &limits, &step, next, 0, out, g, layers, &mut self.scratch[..serial_scratch]);
             } else {
                 use rayon::prelude::*;
@@ -786,7 +786,7 @@ impl DpSolver {
                 if layers == 1 {
                     cur0.par_chunks_mut(part).zip(j0.par_chunks_mut(part)).zip(scratch).enumerate().for_each(
                         |(p, ((cost0, j0), scratch))| {
-                            task(p, Outputs { cost0, cost1: &mut [], j0, j1: &mut [] }, scratch)
+                            task(p, CostToGoRows { cost0, cost1: &mut [], j0, j1: &mut [] }, scratch)
                         },
                     );
                 } else {
@@ -797,7 +797,7 @@ impl DpSolver {
                         .zip(scratch)
                         .enumerate()
                         .for_each(|(p, ((((cost0, cost1), j0), j1), scratch))| {
-                            task(p, Outputs { cost0, cost1, j0, j1 }, scratch)
+                            task(p, CostToGoRows { cost0, cost1, j0, j1 }, scratch)
                         });
                 }
             }
