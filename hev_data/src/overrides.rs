@@ -112,7 +112,8 @@ pub fn entries(text: &str, origin: &str) -> Result<Vec<Entry>, DataError> {
     for (section, ty, _) in struct_fields("VehicleData") {
         let Some(toml::Value::Table(entries)) = table.get(&section) else { continue };
         for (field, field_ty, doc) in struct_fields(&ty) {
-            if field_ty != "Quantity" {
+            // An optional entry (`Option<Quantity>`) is listed where the file has it.
+            if field_ty != "Quantity" && field_ty != "Option<Quantity>" {
                 continue;
             }
             let Some(q) = entries.get(&field).and_then(|v| v.as_table()) else { continue };

@@ -28,11 +28,17 @@ pub struct Pcs {
     pub infeasible_penalty: Quantity,
     /// Fuel-equivalent cost of one ICE start (0: no start penalty) [kg].
     pub start_penalty: Quantity,
-    /// Time after a start before the ICE delivers at its operating point (start routine and
-    /// speed ramp); the quasistatic model books the start step's fuel and generator power
-    /// only for the rest of the step (0: no start transient; > 0 adds the ICE state as a
-    /// second DP state) [s].
+    /// Time after a start before the generator delivers the power of the ICE's operating
+    /// point (start routine and speed ramp): the quasistatic model books the start step's
+    /// generator power only for the rest of the step (0: no start transient; > 0 adds the
+    /// ICE state as a second DP state) [s].
     pub start_time: Quantity,
+    /// The same for the fuel: the start step's fuel is booked for the step less this time.
+    /// Shorter than `start_time`, because the engine burns fuel while it speeds the shaft up
+    /// to the engine-speed line before the generator takes its power. Absent (data files
+    /// before issue #12's measurement): `start_time` [s].
+    #[serde(default)]
+    pub start_fuel_time: Option<Quantity>,
     /// Charging power the ICE adds to the drive demand while on (eCVT-optimal line) [W].
     pub charge_power: Quantity,
     /// Battery temperature for U_oc(SOC) and R_i(SOC) of (3.101) [degC].
@@ -49,6 +55,12 @@ fn default_parallel_mode() -> Quantity {
 }
 
 impl Pcs {
+    /// The fuel's start transient [s]: `start_fuel_time`, or `start_time` where the data
+    /// file has none.
+    pub fn fuel_start_time(&self) -> f64 {
+        self.start_fuel_time.as_ref().map_or(self.start_time.value, |t| t.value)
+    }
+
     /// Checks units, plausible ranges and sources; `section` is the TOML table name.
     pub fn check(&self, section: &str) -> Result<(), DataError> {
         let k = |name: &str| format!("{section}.{name}");
@@ -60,6 +72,9 @@ impl Pcs {
         self.infeasible_penalty.check(&k("infeasible_penalty"), "kg", 1.0, 1e9)?;
         self.start_penalty.check(&k("start_penalty"), "kg", 0.0, 1.0)?;
         self.start_time.check(&k("start_time"), "s", 0.0, 10.0)?;
+        if let Some(t) = &self.start_fuel_time {
+            t.check(&k("start_fuel_time"), "s", 0.0, 10.0)?;
+        }
         self.charge_power.check(&k("charge_power"), "W", 0.0, 100e3)?;
         self.battery_temperature.check(&k("battery_temperature"), "degC", -40.0, 60.0)?;
         self.parallel_mode.check_whole(&k("parallel_mode"), "1", 0.0, 1.0, "0 or 1")?;
@@ -89,6 +104,21 @@ mod tests {
         assert_eq!(p.soc_final.value, 0.3);
         // Not in the SPEC: issue #12's start cost (data file), 2 g per start.
         assert_eq!(p.start_penalty.value, 0.002);
+    }
+
+    #[test]
+    fn the_fuel_start_transient_is_its_own_or_start_time() {
+        let p = VehicleData::default_data().unwrap().pcs;
+        assert_eq!(p.fuel_start_time(), p.start_fuel_time.as_ref().unwrap().value);
+        assert!(p.fuel_start_time() < p.start_time.value, "fuel flows during the speed ramp");
+        let text = crate::DEFAULT_TOML;
+        let line = text.lines().find(|l| l.starts_with("start_fuel_time")).unwrap();
+        let without = VehicleData::from_toml(&text.replace(line, ""), "x.toml").unwrap().pcs;
+        assert_eq!(without.start_fuel_time, None);
+        assert_eq!(without.fuel_start_time(), without.start_time.value);
+        let e = VehicleData::from_toml(&replace("start_fuel_time = { value = 0.84", "start_fuel_time = { value = 11.0"), "x.toml")
+            .unwrap_err();
+        assert!(e.0.contains("pcs.start_fuel_time: 11 s is outside"), "{e}");
     }
 
     #[test]

@@ -2,8 +2,8 @@
 //!
 //! State: the SOC χ on a uniform grid of `grid` points in [SOC_min, SOC_max], and a second
 //! state, the ICE's state in the previous step, when a start costs something — a start
-//! penalty, or the start transient of the quasistatic model (`[pcs].start_time`: in the
-//! step the ICE starts in, it delivers only after the transient). Without either the SOC is
+//! penalty, or the start transients of the quasistatic model (`[pcs].start_time`,
+//! `start_fuel_time`: in the step the ICE starts in, it delivers only after them). Without either the SOC is
 //! the only state. The same structure carries a minimum on-time or any other discrete state. Control:
 //! ζ ∈ {off, on}. Step: the profile's Δt.
 //!
@@ -91,7 +91,7 @@ impl DpOptions {
     /// DP layers the problem needs: 2 (SOC and the ICE's previous state) when a start has a
     /// cost — a start penalty or the model's start transient — else 1.
     pub fn layers(&self, model: &QuasistaticModel) -> usize {
-        if self.start_penalty > 0.0 || model.start_time > 0.0 {
+        if self.start_penalty > 0.0 || model.start_time > 0.0 || model.start_fuel_time > 0.0 {
             2
         } else {
             1
@@ -1024,6 +1024,7 @@ mod tests {
         for (start_time, line) in [(1.0, 0), (0.0, 1), (1.0, 1)] {
             let mut model = QuasistaticModel::from_data(&data);
             model.start_time = start_time;
+            model.start_fuel_time = start_time;
             let profile = if line == 0 {
                 model.profile(&cycle, 1.0, 0.5, &EcvtOptimal::from_data(&data)).unwrap()
             } else {

@@ -136,7 +136,8 @@ pub struct StepPoint {
     /// Battery power in a step in which the ICE starts (it delivers only after
     /// `[pcs].start_time`) [W].
     pub p_bat_start: f64,
-    /// Fuel mass of a step in which the ICE starts [kg].
+    /// Fuel mass of a step in which the ICE starts (it burns only after
+    /// `[pcs].start_fuel_time`) [kg].
     pub fuel_start: f64,
     /// The mode map asks for parallel drive (clutch closed) in this step: the ICE, if on,
     /// runs at the clutch speed and drives the wheels (strategy 1/2's parallel mode).
@@ -239,8 +240,10 @@ pub struct QuasistaticModel {
     recup_corner: f64,
     recup_fade: f64,
     charge_power: f64,
-    /// Start transient [s] (`[pcs].start_time`).
+    /// Start transient of the generator power [s] (`[pcs].start_time`).
     pub start_time: f64,
+    /// Start transient of the fuel [s] (`[pcs].start_fuel_time`, else `start_time`).
+    pub start_fuel_time: f64,
     ice_power_min: f64,
     ice_power_max: f64,
     battery: Battery,
@@ -309,6 +312,7 @@ impl QuasistaticModel {
             recup_fade: data.strategy.recuperation_fade_speed.value,
             charge_power: data.pcs.charge_power.value,
             start_time: data.pcs.start_time.value,
+            start_fuel_time: data.pcs.fuel_start_time(),
             ice_power_min: data.strategy.ice_power_min.value,
             ice_power_max,
             battery: b.clone(),
@@ -491,11 +495,11 @@ impl QuasistaticModel {
         } else {
             self.ice_on_series(s, w_next, dt);
         }
-        // Start step: fuel and ICE power only for the part of the step after the start
-        // transient (a transient longer than the step is cut at the step).
-        let running = (1.0 - self.start_time / dt).clamp(0.0, 1.0);
-        s.p_bat_start = s.p_bat_off + running * (s.p_bat_on - s.p_bat_off);
-        s.fuel_start = running * s.fuel_on;
+        // Start step: generator power and fuel only for the part of the step after their
+        // start transients (a transient longer than the step is cut at the step).
+        let delivering = |transient: f64| (1.0 - transient / dt).clamp(0.0, 1.0);
+        s.p_bat_start = s.p_bat_off + delivering(self.start_time) * (s.p_bat_on - s.p_bat_off);
+        s.fuel_start = delivering(self.start_fuel_time) * s.fuel_on;
     }
 
     /// The ICE-on fields of a series step.

@@ -32,6 +32,7 @@ fn dp_matches_exhaustive_enumeration_on_12_steps() {
 fn exhaustive_case(start_time: f64) {
     let mut d = data();
     d.pcs.start_time.value = start_time;
+    d.pcs.start_fuel_time = None;
     let (m, full) = profile(&d, &wltc());
     // 12 s of the high phase while driving (t = 1300..1312 s).
     let prof = CycleProfile { dt: full.dt, style: full.style, steps: full.steps[1300..1312].to_vec() };

@@ -227,8 +227,10 @@ fn with_the_default_start_cost_the_ice_starts_less_often_than_in_strategy_0() {
     let penalised = long_trip(2, ECO);
     let initial = long_trip(0, ECO);
     let starts = (penalised.totals.ice_starts, plain.totals.ice_starts, initial.totals.ice_starts);
-    // Measured 11 vs 22 vs 12.
-    assert!(10 * starts.0 <= 6 * starts.1, "penalised vs plain: {starts:?}");
+    // Measured 10 vs 15 vs 12 (11 vs 22 vs 12 while the fuel's start transient was the
+    // generator's 1 s: a start then cost the model less fuel, so it started more often
+    // without the cost). At least a fifth fewer with the cost.
+    assert!(10 * starts.0 <= 8 * starts.1, "penalised vs plain: {starts:?}");
     assert!(starts.0 < starts.2, "penalised vs strategy 0: {starts:?}");
     // ... for no more fuel (within 1 %), the same final SOC.
     assert!(penalised.totals.fuel_mass < 1.01 * plain.totals.fuel_mass);
@@ -255,4 +257,82 @@ fn strategy_2_without_a_cycle_fails_at_initialisation_with_the_reason() {
     let mut stimulus = CycleStimulus::from_file(&cycle_path("wltc_3b")).unwrap();
     let e = CoSimulation::new(config, 10.0, stimulus.at(0.0)).err().expect("initialisation fails");
     assert!(e.contains("pcs_cycle_file") && e.contains("/nonexistent/cycle.csv"), "{e}");
+}
+
+/// The start transients of `[pcs]` as the plant shows them. Per ICE start (the HCU's
+/// `ice_on` rising) that stays on and in series (clutch open) for `REFERENCE.1` s: how many
+/// seconds of the fuel flow and of the generator power the first `WINDOW` s lack against
+/// their mean over `REFERENCE` (the operating point after the start), from 10 ms rows.
+/// Returns per start (fuel deficit, power deficit) [s].
+fn start_deficits(cycle: &str, style: f64) -> Vec<(f64, f64)> {
+    const WINDOW: f64 = 2.0;
+    const REFERENCE: (f64, f64) = (2.0, 4.0);
+    const ROW: f64 = 0.01;
+    let fmu = root().join("target").join("fmu");
+    let settings = vec![
+        Setting { name: "hcu.strategy".into(), value: "1".into() },
+        Setting { name: "hcu.style_mode".into(), value: "1".into() },
+        Setting { name: "hcu.style_fixed".into(), value: style.to_string() },
+        Setting { name: "soc_init".into(), value: SOC_INIT.to_string() },
+    ];
+    let mut config = Config::new(&fmu, settings);
+    config.output_interval = ROW;
+    let path = cycle_path(cycle);
+    let mut stimulus = CycleStimulus::from_file(&path).unwrap();
+    let stop = stimulus.duration();
+    let mut sim = CoSimulation::new(config, stop, stimulus.at(0.0)).unwrap();
+    let mut traces = hevsim::observe::TraceCollector::new(&["ice_on", "fuel_rate", "t_eg", "w_eg", "clutch_locked"]);
+    sim.observe(&mut stimulus, stop, &mut traces, &mut |_| {}).unwrap();
+    let c = traces.into_columns();
+    let (on, fuel, clutch) = (&c[0], &c[1], &c[4]);
+    let p_eg: Vec<f64> = c[2].iter().zip(&c[3]).map(|(t, w)| -t * w).collect();
+    let rows = |s: f64| (s / ROW).round() as usize;
+    let (n, r0, r1) = (rows(WINDOW), rows(REFERENCE.0), rows(REFERENCE.1));
+    let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+    let mut out = Vec::new();
+    for k in 1..on.len().saturating_sub(r1) {
+        let starts = on[k] > 0.5 && on[k - 1] < 0.5;
+        if !starts || on[k..k + r1].iter().any(|&x| x < 0.5) || clutch[k..k + r1].iter().any(|&x| x > 0.5) {
+            continue;
+        }
+        let deficit = |x: &[f64]| {
+            let reference = mean(&x[k + r0..k + r1]);
+            (reference > 0.0).then(|| WINDOW - x[k..k + n].iter().sum::<f64>() * ROW / reference)
+        };
+        if let (Some(f), Some(p)) = (deficit(fuel), deficit(&p_eg)) {
+            out.push((f, p));
+        }
+    }
+    out
+}
+
+/// `[pcs].start_time` (generator power) and `start_fuel_time` are what the plant does
+/// after a start command, within 0.1 s, over the series starts of strategy 1 eco and normal
+/// on US06 and 2 × WLTC from SOC 0.9; and the fuel's transient is the shorter (the engine
+/// burns fuel while it speeds the shaft up, before the generator takes the power), which is
+/// why the model keeps two.
+#[test]
+fn the_start_transients_are_the_plants() {
+    let mut all = Vec::new();
+    for cycle in ["us06", "wltc_3b_twice"] {
+        for style in [ECO, NORMAL] {
+            let d = start_deficits(cycle, style);
+            println!("{cycle}, style {style}: {} series starts, deficits (fuel s, power s) {d:.3?}", d.len());
+            all.extend(d);
+        }
+    }
+    assert!(all.len() >= 12, "{} series starts", all.len());
+    let n = all.len() as f64;
+    let fuel = all.iter().map(|d| d.0).sum::<f64>() / n;
+    let power = all.iter().map(|d| d.1).sum::<f64>() / n;
+    let data = hev_data::VehicleData::default_data().unwrap().pcs;
+    println!(
+        "{} starts: fuel {fuel:.3} s (data {}), generator power {power:.3} s (data {})",
+        all.len(),
+        data.fuel_start_time(),
+        data.start_time.value
+    );
+    assert!((fuel - data.fuel_start_time()).abs() <= 0.1, "fuel: measured {fuel:.3} s");
+    assert!((power - data.start_time.value).abs() <= 0.1, "power: measured {power:.3} s");
+    assert!(power - fuel >= 0.1, "the generator power lags the fuel: {power:.3} vs {fuel:.3} s");
 }
