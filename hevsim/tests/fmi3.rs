@@ -87,8 +87,9 @@ fn with_the_pcs_the_fmi3_pair_reproduces_the_fmi2_pair_bit_for_bit() {
         setting("hcu.strategy", 2),
         setting("hcu.pcs_cycle_file", cycle.display()),
         setting("soc_init", SEGMENT_SOC),
-        // A plan that charges: the ICE runs in the segment.
-        setting("hcu.pcs_soc_final", 0.45),
+        // A plan that charges: the ICE runs in the segment (to 0.45 it charges only after
+        // 120 s since the start transients of fuel and power are apart, 0.84 / 1.07 s).
+        setting("hcu.pcs_soc_final", 0.5),
     ];
     settings.extend(hevsim::layout::fixed_style(0.0));
     let t = both_standards_agree(&cycle, SEGMENT_STOP, &settings);

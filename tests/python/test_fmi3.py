@@ -158,14 +158,15 @@ def test_fmpy_twin_on_the_fmi3_pair_agrees_with_hevsim_fmi3_and_with_fmi2(tmp_pa
 
 # The WLTC segment of the strategy 1 and 2 comparisons (as hevsim/tests/fmi3.rs): 120 s of
 # the Low phase from SOC 0.35 at the default 1 ms step; strategy 1 eco starts the ICE twice,
-# the PCS planning up to SOC 0.45 runs it about a minute. Strategy 2 hands the cycle file to
+# the PCS planning up to SOC 0.5 runs it about 77 s (up to 0.45 it charges only after
+# 120 s, since the start transients of fuel and power are apart, 0.84 / 1.07 s). Strategy 2 hands the cycle file to
 # the controller as the String parameter pcs_cycle_file (fmi3SetString).
 SEGMENT = ["--cycle", str(REPO / "cycles" / "wltc_3b_low.csv"), "--stop", "120", "--style", "eco",
            "--set", "soc_init=0.35"]
 WALL_TIMES = ("wall_time_s", "wall_time_plant_s", "wall_time_hcu_s", "wall_time_exchange_s")
 
 
-@pytest.mark.parametrize("strategy, extra", [(1, []), (2, ["--set", "hcu.pcs_soc_final=0.45"])], ids=["eco", "pcs"])
+@pytest.mark.parametrize("strategy, extra", [(1, []), (2, ["--set", "hcu.pcs_soc_final=0.5"])], ids=["eco", "pcs"])
 def test_hevsim_fmi3_equals_fmi2_where_the_ice_runs(tmp_path, strategy, extra):
     outs = {}
     for fmi in (2, 3):
