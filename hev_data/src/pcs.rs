@@ -116,8 +116,11 @@ mod tests {
         let without = VehicleData::from_toml(&text.replace(line, ""), "x.toml").unwrap().pcs;
         assert_eq!(without.start_fuel_time, None);
         assert_eq!(without.fuel_start_time(), without.start_time.value);
-        let e = VehicleData::from_toml(&replace("start_fuel_time = { value = 0.84", "start_fuel_time = { value = 11.0"), "x.toml")
-            .unwrap_err();
+        let e = VehicleData::from_toml(
+            &replace("start_fuel_time = { value = 0.84", "start_fuel_time = { value = 11.0"),
+            "x.toml",
+        )
+        .unwrap_err();
         assert!(e.0.contains("pcs.start_fuel_time: 11 s is outside"), "{e}");
     }
 
