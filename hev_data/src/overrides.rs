@@ -158,6 +158,13 @@ pub fn apply_overrides(text: &str, origin: &str, overrides: &[(String, String)])
             .filter(|v: &f64| v.is_finite())
             .ok_or_else(|| DataError(format!("data.{key} = '{value}': not a number")))?;
         if !known.iter().any(|e| e.key == *key) {
+            if let Some((section, field)) = optional_field(key) {
+                return Err(DataError(format!(
+                    "data.{key}: {origin} has no `{field}`, an optional entry of [{section}] (absent, its fall-back \
+                     applies; `hevsim params` shows the default file's entry and what it means); add `{field} = \
+                     {{ value = …, unit = …, source = … }}` under [{section}] to set it"
+                )));
+            }
             let near = nearest(key, known.iter().map(|e| e.key.as_str()), 3);
             return Err(DataError(format!(
                 "data.{key}: no such entry in the data file; nearest: {} (hevsim params lists every name)",
@@ -185,6 +192,14 @@ pub fn apply_overrides(text: &str, origin: &str, overrides: &[(String, String)])
         }
     }
     Ok(changed)
+}
+
+/// The section and field of `key` (`section.field`) if the field is an optional entry
+/// (`Option<Quantity>`) of its section.
+fn optional_field(key: &str) -> Option<(&str, &str)> {
+    let (section, field) = key.split_once('.')?;
+    let (_, ty, _) = struct_fields("VehicleData").into_iter().find(|(name, _, _)| name == section)?;
+    struct_fields(&ty).iter().any(|(name, t, _)| name == field && t == "Option<Quantity>").then_some((section, field))
 }
 
 /// The default data file with `overrides` applied.
@@ -264,6 +279,13 @@ mod tests {
         assert!(e.0.contains("not a number"), "{e}");
         let e = default_with_overrides(&set("battery.ocv", "3")).unwrap_err();
         assert!(e.0.contains("no such entry"), "{e}");
+        // An optional entry the file does not have: how to add it, not a look-alike's name.
+        let line = DEFAULT_TOML.lines().find(|l| l.starts_with("start_fuel_time")).unwrap();
+        let without = DEFAULT_TOML.replace(line, "");
+        let e = apply_overrides(&without, "old.toml", &set("pcs.start_fuel_time", "0.5")).unwrap_err();
+        assert!(e.0.contains("old.toml has no `start_fuel_time`, an optional entry of [pcs]"), "{e}");
+        assert!(!e.0.contains("nearest"), "{e}");
+        assert_eq!(apply_overrides(DEFAULT_TOML, "x", &set("pcs.start_fuel_time", "0.5")).map(|_| ()), Ok(()));
     }
 
     #[test]

@@ -33,10 +33,11 @@ pub struct Pcs {
     /// generator power only for the rest of the step (0: no start transient; > 0 adds the
     /// ICE state as a second DP state) [s].
     pub start_time: Quantity,
-    /// The same for the fuel: the start step's fuel is booked for the step less this time.
-    /// Shorter than `start_time`, because the engine burns fuel while it speeds the shaft up
-    /// to the engine-speed line before the generator takes its power. Absent (data files
-    /// before issue #12's measurement): `start_time` [s].
+    /// Time after a start before the ICE burns the fuel of its operating point: the
+    /// quasistatic model books the start step's fuel only for the rest of the step. Shorter
+    /// than `start_time`, because the engine burns fuel while it speeds the shaft up to the
+    /// engine-speed line before the generator takes its power. Optional; absent (data files
+    /// before issue #12's measurement) it is `start_time` [s].
     #[serde(default)]
     pub start_fuel_time: Option<Quantity>,
     /// Charging power the ICE adds to the drive demand while on (eCVT-optimal line) [W].

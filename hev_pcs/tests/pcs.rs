@@ -22,17 +22,18 @@ fn profile(d: &VehicleData, c: &Cycle) -> (QuasistaticModel, CycleProfile) {
 
 #[test]
 fn dp_matches_exhaustive_enumeration_on_12_steps() {
-    // SOC only (no start transient: one DP layer), and with a 0.5 s start transient (the ICE
-    // state as the second layer; the enumeration books the transient in every start step).
-    for start_time in [0.0, 0.5] {
-        exhaustive_case(start_time);
+    // SOC only (no start transient: one DP layer), with a 0.5 s start transient of fuel and
+    // power (the ICE state as the second layer; the enumeration books the transient in every
+    // start step), and with a fuel transient shorter than the power's.
+    for (start_time, start_fuel_time) in [(0.0, 0.0), (0.5, 0.5), (0.5, 0.2)] {
+        exhaustive_case(start_time, start_fuel_time);
     }
 }
 
-fn exhaustive_case(start_time: f64) {
+fn exhaustive_case(start_time: f64, start_fuel_time: f64) {
     let mut d = data();
     d.pcs.start_time.value = start_time;
-    d.pcs.start_fuel_time = None;
+    d.pcs.start_fuel_time = Some(hev_data::Quantity { value: start_fuel_time, ..d.pcs.start_time.clone() });
     let (m, full) = profile(&d, &wltc());
     // 12 s of the high phase while driving (t = 1300..1312 s).
     let prof = CycleProfile { dt: full.dt, style: full.style, steps: full.steps[1300..1312].to_vec() };
@@ -74,7 +75,7 @@ fn exhaustive_case(start_time: f64) {
     let dp_bits = plan.schedule.iter().enumerate().fold(0u32, |a, (k, &on)| a | (u32::from(on) << k));
     let dp_cost = cost(plan.fuel, plan.final_soc);
     println!(
-        "start time {start_time} s: exhaustive {:.9} ({:012b}), DP {:.9} ({:012b})",
+        "start time {start_time} s (fuel {start_fuel_time} s): exhaustive {:.9} ({:012b}), DP {:.9} ({:012b})",
         best.0, best.1, dp_cost, dp_bits
     );
     assert!(best.1 != 0 && best.1 != 0xfff, "a non-trivial optimum");
