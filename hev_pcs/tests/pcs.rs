@@ -24,8 +24,10 @@ fn profile(d: &VehicleData, c: &Cycle) -> (QuasistaticModel, CycleProfile) {
 fn dp_matches_exhaustive_enumeration_on_12_steps() {
     // SOC only (no start transient: one DP layer), with a 0.5 s start transient of fuel and
     // power (the ICE state as the second layer; the enumeration books the transient in every
-    // start step), and with a fuel transient shorter than the power's.
-    for (start_time, start_fuel_time) in [(0.0, 0.0), (0.5, 0.5), (0.5, 0.2)] {
+    // start step), and with transients of fuel and power that differ (here the power's is
+    // the shorter: with the fuel's shorter, as in the data file, this test's terminal weight
+    // makes running throughout optimal, a schedule that would not test the starts).
+    for (start_time, start_fuel_time) in [(0.0, 0.0), (0.5, 0.5), (0.2, 0.5)] {
         exhaustive_case(start_time, start_fuel_time);
     }
 }
