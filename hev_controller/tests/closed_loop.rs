@@ -7,7 +7,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
-use common::{controller_inputs, plant_inputs};
+use common::{controller_inputs, plant_inputs, BatteryExtremes};
 
 use hev_controller::{IceState, Inputs, Mode, Outputs, Strategy};
 use hev_data::VehicleData;
@@ -48,12 +48,7 @@ struct Figures {
     speed_error_max_all: f64,
     /// Time spent at a physical limit (pedal saturated) [s].
     limit_time: f64,
-    p_bat_max: f64,
-    p_bat_min: f64,
-    i_bat_max: f64,
-    i_bat_min: f64,
-    soc_min: f64,
-    soc_max: f64,
+    battery: BatteryExtremes,
     soc_final: f64,
     ice_starts: u32,
     /// Starts within 2 s of a stop not forced by a TC / the SOC guard.
@@ -93,7 +88,7 @@ fn simulate_with(
     let mut ps = plant.initial_state(soc0, v0, v0);
     let mut hs = strategy.initial_state(soc0);
     let mut out = Outputs::default();
-    let mut f = Figures { soc_min: soc0, soc_max: soc0, min_off_interval: f64::INFINITY, ..Figures::default() };
+    let mut f = Figures { battery: BatteryExtremes::new(soc0), min_off_interval: f64::INFINITY, ..Figures::default() };
     let n = (profile.duration() / H).round() as usize;
     let mut last_stop: Option<f64> = None;
     let mut prev_state = IceState::Off;
@@ -120,12 +115,7 @@ fn simulate_with(
         if t1 > limit_until && t1 > 1.0 {
             f.speed_error_max = f.speed_error_max.max(err);
         }
-        f.p_bat_max = f.p_bat_max.max(ps.last.p_bat);
-        f.p_bat_min = f.p_bat_min.min(ps.last.p_bat);
-        f.i_bat_max = f.i_bat_max.max(ps.last.i_bat);
-        f.i_bat_min = f.i_bat_min.min(ps.last.i_bat);
-        f.soc_min = f.soc_min.min(ps.battery.soc);
-        f.soc_max = f.soc_max.max(ps.battery.soc);
+        f.battery.observe(&ps);
         let state = out.ice_state;
         if state == IceState::Stopping && prev_state != IceState::Stopping {
             last_stop = Some(t1);
@@ -179,11 +169,7 @@ fn simulate_with(
 /// Checks the common figures: battery limits within 1 %, SOC within [0.3, 0.95], no chatter.
 fn check_common(name: &str, f: &Figures) {
     println!("{name}: {f:#?}");
-    assert!(f.p_bat_max <= 80e3 * 1.01, "{name}: P_bat {} W", f.p_bat_max);
-    assert!(f.p_bat_min >= -50e3 * 1.01, "{name}: P_bat {} W", f.p_bat_min);
-    assert!(f.i_bat_max <= 300.0 * 1.01, "{name}: I_bat {} A", f.i_bat_max);
-    assert!(f.i_bat_min >= -148.0 * 1.01, "{name}: I_bat {} A", f.i_bat_min);
-    assert!(f.soc_min >= 0.3 && f.soc_max <= 0.95, "{name}: SOC {} .. {}", f.soc_min, f.soc_max);
+    f.battery.assert_within_table_3_1(name);
     assert_eq!(f.chatter_starts, 0, "{name}: ICE restarted within 2 s of a stop without a TC");
     // Start routine: the EG motors the ICE to idle speed within 0.6 s; stop (from up to 6200 rpm,
     // the EG giving way to recuperation) within 3 s.
@@ -257,7 +243,7 @@ fn long_uphill_at_low_soc_keeps_soc_above_soc_min_with_the_ice_on() {
         }
     });
     check_common("uphill 0.31", &f);
-    assert!(f.soc_min >= 0.3, "{}", f.soc_min);
+    assert!(f.battery.soc_min >= 0.3, "{}", f.battery.soc_min);
     assert!(ice_off_after_start < 0.5, "ICE off for {ice_off_after_start} s");
     assert!(f.soc_final > 0.31);
 }
@@ -269,7 +255,7 @@ fn start_at_soc_0_95_does_not_overcharge() {
     p.grade = -0.02;
     let f = simulate(&p, 0.95);
     check_common("city downhill 0.95", &f);
-    assert!(f.soc_max <= 0.95);
+    assert!(f.battery.soc_max <= 0.95);
 }
 
 #[test]
@@ -277,7 +263,7 @@ fn city_stop_and_go_at_soc_0_31_keeps_soc_above_soc_min() {
     let f = simulate(&city(), 0.31);
     check_common("city 0.31", &f);
     assert!(f.speed_error_max <= 2.0, "speed error {} km/h", f.speed_error_max);
-    assert!(f.soc_min >= 0.3);
+    assert!(f.battery.soc_min >= 0.3);
 }
 
 #[test]

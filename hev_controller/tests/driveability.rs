@@ -15,12 +15,6 @@ use hev_cycle::Cycle;
 use hev_data::VehicleData;
 use hev_plant::{DriverMode, Plant, PlantInputs};
 
-fn check_limits(r: &Run) {
-    assert!(r.p_bat_max <= 80e3 * 1.01 && r.p_bat_min >= -50e3 * 1.01, "{}: P_bat {r:?}", r.name);
-    assert!(r.i_bat_max <= 300.0 * 1.01 && r.i_bat_min >= -148.0 * 1.01, "{}: I_bat {r:?}", r.name);
-    assert!(r.soc_min >= 0.3 && r.soc_max <= 0.95, "{}: SOC {r:?}", r.name);
-}
-
 #[test]
 fn fuel_engine_speed_and_correlation_on_wltc_from_soc_0_9() {
     // Issue #12, thesis §4.3 (SOC_0 = 0.9): the initial layout (free eCVT engine) against the
@@ -38,7 +32,7 @@ fn fuel_engine_speed_and_correlation_on_wltc_from_soc_0_9() {
     let runs = run_all(jobs.iter().map(|(n, l)| (n.to_string(), wltc.clone(), *l)).collect(), 0.9);
     print(&runs);
     for r in &runs {
-        check_limits(r);
+        r.battery.assert_within_table_3_1(&r.name);
         assert!(r.speed_error_max_kmh < 10.0, "{}: {}", r.name, r.speed_error_max_kmh);
     }
     let (s0, eco, normal, sporty) = (&runs[0], &runs[1], &runs[2], &runs[3]);
@@ -87,7 +81,7 @@ fn classifier_orders_us06_wltc_and_a_gentle_cycle() {
     let runs = run_all(jobs, 0.6);
     print(&runs);
     for r in &runs {
-        check_limits(r);
+        r.battery.assert_within_table_3_1(&r.name);
     }
     let (us06, wltc, gentle, strict) = (&runs[0], &runs[1], &runs[2], &runs[3]);
     assert!(us06.style_mean > wltc.style_mean + 0.05, "{} vs {}", us06.style_mean, wltc.style_mean);

@@ -29,6 +29,14 @@ fn cycle_path(name: &str) -> PathBuf {
     root().join("cycles").join(format!("{name}.csv"))
 }
 
+/// The settings of a run of `strategy` with the fixed `style` from [`SOC_INIT`].
+fn layout_from_soc_init(strategy: i32, style: f64) -> Vec<Setting> {
+    let mut settings = vec![Setting { name: "hcu.strategy".into(), value: strategy.to_string() }];
+    settings.extend(hevsim::layout::fixed_style(style));
+    settings.push(Setting { name: "soc_init".into(), value: SOC_INIT.to_string() });
+    settings
+}
+
 /// A closed-loop run and its per-second ICE state (on when the ICE was on for at least half
 /// of the second, sampled every 0.1 s).
 struct Run {
@@ -42,12 +50,7 @@ fn run(cycle: &str, strategy: i32, style: f64, extra: &[Setting]) -> Run {
     let fmu = root().join("target").join("fmu");
     assert!(fmu.join("hev_vehicle.fmu").is_file(), "run scripts/build-fmus first");
     let path = cycle_path(cycle);
-    let mut settings = vec![
-        Setting { name: "hcu.strategy".into(), value: strategy.to_string() },
-        Setting { name: "hcu.style_mode".into(), value: "1".into() },
-        Setting { name: "hcu.style_fixed".into(), value: style.to_string() },
-        Setting { name: "soc_init".into(), value: SOC_INIT.to_string() },
-    ];
+    let mut settings = layout_from_soc_init(strategy, style);
     if strategy == 2 {
         settings.push(Setting { name: "hcu.pcs_cycle_file".into(), value: path.display().to_string() });
         // 256 SOC points: at the default 64 the plan stays about one cell (0.01 SOC) above
@@ -269,13 +272,7 @@ fn start_deficits(cycle: &str, style: f64) -> Vec<(f64, f64)> {
     const REFERENCE: (f64, f64) = (2.0, 4.0);
     const ROW: f64 = 0.01;
     let fmu = root().join("target").join("fmu");
-    let settings = vec![
-        Setting { name: "hcu.strategy".into(), value: "1".into() },
-        Setting { name: "hcu.style_mode".into(), value: "1".into() },
-        Setting { name: "hcu.style_fixed".into(), value: style.to_string() },
-        Setting { name: "soc_init".into(), value: SOC_INIT.to_string() },
-    ];
-    let mut config = Config::new(&fmu, settings);
+    let mut config = Config::new(&fmu, layout_from_soc_init(1, style));
     config.output_interval = ROW;
     let path = cycle_path(cycle);
     let mut stimulus = CycleStimulus::from_file(&path).unwrap();

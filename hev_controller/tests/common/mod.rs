@@ -16,6 +16,43 @@ pub const H: f64 = 1e-3;
 /// rpm → rad/s.
 pub const RPM: f64 = std::f64::consts::PI / 30.0;
 
+/// The battery's extremes over a closed-loop run: terminal power [W], current [A] (> 0
+/// discharging) and SOC, from the plant's state after each step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BatteryExtremes {
+    pub p_bat_max: f64,
+    pub p_bat_min: f64,
+    pub i_bat_max: f64,
+    pub i_bat_min: f64,
+    pub soc_min: f64,
+    pub soc_max: f64,
+}
+
+impl BatteryExtremes {
+    /// Before the first step: power and current 0, the SOC at `soc0`.
+    pub fn new(soc0: f64) -> Self {
+        BatteryExtremes { soc_min: soc0, soc_max: soc0, ..BatteryExtremes::default() }
+    }
+
+    /// Takes in the state after a step.
+    pub fn observe(&mut self, ps: &PlantState) {
+        self.p_bat_max = self.p_bat_max.max(ps.last.p_bat);
+        self.p_bat_min = self.p_bat_min.min(ps.last.p_bat);
+        self.i_bat_max = self.i_bat_max.max(ps.last.i_bat);
+        self.i_bat_min = self.i_bat_min.min(ps.last.i_bat);
+        self.soc_min = self.soc_min.min(ps.battery.soc);
+        self.soc_max = self.soc_max.max(ps.battery.soc);
+    }
+
+    /// The battery limits of thesis Table 3.1 (80 / −50 kW, 300 / −148 A) within 1 %, and the
+    /// SOC within [0.3, 0.95]; `name` names the run in a failure.
+    pub fn assert_within_table_3_1(&self, name: &str) {
+        assert!(self.p_bat_max <= 80e3 * 1.01 && self.p_bat_min >= -50e3 * 1.01, "{name}: P_bat {self:?}");
+        assert!(self.i_bat_max <= 300.0 * 1.01 && self.i_bat_min >= -148.0 * 1.01, "{name}: I_bat {self:?}");
+        assert!(self.soc_min >= 0.3 && self.soc_max <= 0.95, "{name}: SOC {self:?}");
+    }
+}
+
 /// A cycle of `cycles/` by file name.
 pub fn cycle(file: &str) -> Cycle {
     Cycle::from_csv_file(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../cycles").join(file)).unwrap()

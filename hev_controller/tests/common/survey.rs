@@ -8,7 +8,7 @@ use hev_cycle::Cycle;
 use hev_data::VehicleData;
 use hev_plant::{DriverMode, Plant, PlantState};
 
-use super::{closed_loop_step, H, RPM};
+use super::{closed_loop_step, BatteryExtremes, H, RPM};
 
 /// Which controller: strategy 0, or strategy 1 with a fixed style or the classifier.
 #[derive(Clone, Copy, Debug)]
@@ -35,12 +35,7 @@ pub struct Run {
     pub correlation: f64,
     /// Mean style after the first 60 s.
     pub style_mean: f64,
-    pub p_bat_max: f64,
-    pub p_bat_min: f64,
-    pub i_bat_max: f64,
-    pub i_bat_min: f64,
-    pub soc_min: f64,
-    pub soc_max: f64,
+    pub battery: BatteryExtremes,
     pub speed_error_max_kmh: f64,
     pub ice_starts: u32,
     pub series_s: f64,
@@ -61,7 +56,7 @@ pub fn simulate(c: &Cycle, layout: Controller, soc0: f64) -> Run {
     let mut hs = strategy.initial_state(soc0);
     let mut out = Outputs::default();
     let n = (c.duration() / H).round() as usize;
-    let mut r = Run { soc0, soc_min: soc0, soc_max: soc0, ..Run::default() };
+    let mut r = Run { soc0, battery: BatteryExtremes::new(soc0), ..Run::default() };
     let (mut se2, mut ns) = (0.0, 0usize);
     // Correlation sums (every 100 ms).
     let (mut sx, mut sy, mut sxx, mut syy, mut sxy, mut nc) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
@@ -83,12 +78,7 @@ pub fn simulate(c: &Cycle, layout: Controller, soc0: f64) -> Run {
         if ps.last.fuel_rate > 0.0 {
             r.ice_on_s += H;
         }
-        r.p_bat_max = r.p_bat_max.max(ps.last.p_bat);
-        r.p_bat_min = r.p_bat_min.min(ps.last.p_bat);
-        r.i_bat_max = r.i_bat_max.max(ps.last.i_bat);
-        r.i_bat_min = r.i_bat_min.min(ps.last.i_bat);
-        r.soc_min = r.soc_min.min(ps.battery.soc);
-        r.soc_max = r.soc_max.max(ps.battery.soc);
+        r.battery.observe(&ps);
         r.speed_error_max_kmh = r.speed_error_max_kmh.max((ps.v - c.sample(t1).speed).abs() * 3.6);
         if t1 >= 60.0 {
             style_sum += out.style;
@@ -157,10 +147,10 @@ pub fn print(runs: &[Run]) {
             r.rms_samples,
             r.correlation,
             r.style_mean,
-            r.p_bat_max / 1e3,
-            r.p_bat_min / 1e3,
-            r.i_bat_max,
-            r.i_bat_min,
+            r.battery.p_bat_max / 1e3,
+            r.battery.p_bat_min / 1e3,
+            r.battery.i_bat_max,
+            r.battery.i_bat_min,
             r.speed_error_max_kmh,
             r.ice_starts,
             r.ice_on_s
