@@ -25,7 +25,9 @@
 //!   operation rounds as in the portable code and J is the same bit for bit (unit test).
 //!   From [`PARALLEL_NODES`] nodes per step the grid is split into a few parts per thread of
 //!   the rayon pool; each node is computed by the same code from the same J_{k+1}, so the
-//!   result does not depend on the thread count (`tests/dp_threads.rs`). Every 16 blocks of
+//!   result does not depend on the thread count (`tests/dp_threads.rs`). The recursion's
+//!   loop over the steps then runs on a thread of the pool, so each step's fork and join
+//!   happen among the pool's threads. Every 16 blocks of
 //!   64 steps one block runs serially and one in parallel, and the faster way runs until the
 //!   next probe: on cores busy with other work, waiting for a delayed thread at every step
 //!   costs more than the second thread saves.
@@ -753,55 +755,77 @@ impl DpSolver {
         if self.scratch.len() < scratch_len {
             self.scratch.resize(scratch_len, 0.0);
         }
-        let mut mode = ModeProbe::new(parts > 1);
-        for k in (0..n).rev() {
-            let parallel = mode.parallel(n - 1 - k);
-            let s = &profile.steps[k];
-            let power_ok = |p: f64| p <= model.p_discharge_max && p >= model.p_charge_max - 1e-6;
-            let step = StepData {
-                p_off: s.p_bat_off,
-                p_on: s.p_bat_on,
-                p_start: s.p_bat_start,
-                fuel_on: s.fuel_on,
-                fuel_start: s.fuel_start,
-                off_ok: power_ok(s.p_bat_off) && !s.ice_required,
-                on_ok: power_ok(s.p_bat_on),
-                start_ok: power_ok(s.p_bat_start),
-                phi: options.infeasible_penalty,
-                pen: options.start_penalty,
-            };
-            let next = &self.next[..];
-            let (cur0, cur1) = self.cur.split_at_mut(g);
-            let base = k * layers * g;
-            let (j0, j1) = self.j[base..base + layers * g].split_at_mut(g);
-            let task = |p: usize, out: CostToGoRows, scratch: &mut [f64]| {
-                recursion_part(&nodes, &limits, &step, next, p * part, out, g, layers, scratch)
-            };
-            if !parallel {
-                let out = CostToGoRows { cost0: cur0, cost1: cur1, j0, j1 };
-                recursion_part(&nodes, &limits, &step, next, 0, out, g, layers, &mut self.scratch[..serial_scratch]);
-            } else {
-                use rayon::prelude::*;
-                let scratch = self.scratch.par_chunks_mut(part_scratch);
-                if layers == 1 {
-                    cur0.par_chunks_mut(part).zip(j0.par_chunks_mut(part)).zip(scratch).enumerate().for_each(
-                        |(p, ((cost0, j0), scratch))| {
-                            task(p, CostToGoRows { cost0, cost1: &mut [], j0, j1: &mut [] }, scratch)
-                        },
+        let mut recursion = || {
+            let mut mode = ModeProbe::new(parts > 1);
+            for k in (0..n).rev() {
+                let parallel = mode.parallel(n - 1 - k);
+                let s = &profile.steps[k];
+                let power_ok = |p: f64| p <= model.p_discharge_max && p >= model.p_charge_max - 1e-6;
+                let step = StepData {
+                    p_off: s.p_bat_off,
+                    p_on: s.p_bat_on,
+                    p_start: s.p_bat_start,
+                    fuel_on: s.fuel_on,
+                    fuel_start: s.fuel_start,
+                    off_ok: power_ok(s.p_bat_off) && !s.ice_required,
+                    on_ok: power_ok(s.p_bat_on),
+                    start_ok: power_ok(s.p_bat_start),
+                    phi: options.infeasible_penalty,
+                    pen: options.start_penalty,
+                };
+                let next = &self.next[..];
+                let (cur0, cur1) = self.cur.split_at_mut(g);
+                let base = k * layers * g;
+                let (j0, j1) = self.j[base..base + layers * g].split_at_mut(g);
+                let task = |p: usize, out: CostToGoRows, scratch: &mut [f64]| {
+                    recursion_part(&nodes, &limits, &step, next, p * part, out, g, layers, scratch)
+                };
+                if !parallel {
+                    let out = CostToGoRows { cost0: cur0, cost1: cur1, j0, j1 };
+                    recursion_part(
+                        &nodes,
+                        &limits,
+                        &step,
+                        next,
+                        0,
+                        out,
+                        g,
+                        layers,
+                        &mut self.scratch[..serial_scratch],
                     );
                 } else {
-                    cur0.par_chunks_mut(part)
-                        .zip(cur1.par_chunks_mut(part))
-                        .zip(j0.par_chunks_mut(part))
-                        .zip(j1.par_chunks_mut(part))
-                        .zip(scratch)
-                        .enumerate()
-                        .for_each(|(p, ((((cost0, cost1), j0), j1), scratch))| {
-                            task(p, CostToGoRows { cost0, cost1, j0, j1 }, scratch)
-                        });
+                    use rayon::prelude::*;
+                    let scratch = self.scratch.par_chunks_mut(part_scratch);
+                    if layers == 1 {
+                        cur0.par_chunks_mut(part).zip(j0.par_chunks_mut(part)).zip(scratch).enumerate().for_each(
+                            |(p, ((cost0, j0), scratch))| {
+                                task(p, CostToGoRows { cost0, cost1: &mut [], j0, j1: &mut [] }, scratch)
+                            },
+                        );
+                    } else {
+                        cur0.par_chunks_mut(part)
+                            .zip(cur1.par_chunks_mut(part))
+                            .zip(j0.par_chunks_mut(part))
+                            .zip(j1.par_chunks_mut(part))
+                            .zip(scratch)
+                            .enumerate()
+                            .for_each(|(p, ((((cost0, cost1), j0), j1), scratch))| {
+                                task(p, CostToGoRows { cost0, cost1, j0, j1 }, scratch)
+                            });
+                    }
                 }
+                std::mem::swap(&mut self.next, &mut self.cur);
             }
-            std::mem::swap(&mut self.next, &mut self.cur);
+        };
+        // With parts, the whole loop runs on a thread of the pool: each step's fork and join
+        // then happen among the pool's threads (the idle one steals a part), instead of the
+        // calling thread handing every step to the pool and sleeping until it is done, a
+        // wake-up per step that cost more than the second thread saved (issue #13: 3646 ×
+        // 4096 with two layers 91–116 ms before, 65–73 ms after, on two cores).
+        if parts > 1 {
+            rayon::scope(|_| recursion());
+        } else {
+            recursion();
         }
         let pen = options.start_penalty;
         self.solved_penalty = Some(pen);
