@@ -2,8 +2,9 @@
 `hevsim bench` (the comparison of issue #13). FASTSim is not a project dependency: it lives
 in the benchmark-only virtual environment `.venv-bench` that `scripts/bench-fastsim` makes.
 
-FASTSim's bundled HEV is the 2016 Toyota Prius Two (`2021_Hyundai_Sonata_Hybrid_Blue_thrml.yaml`, the power-
-split hybrid closest to ours); the cycle is this project's `cycles/wltc_3b.csv` (same
+FASTSim's bundled HEV is the 2021 Hyundai Sonata Hybrid Blue
+(`2021_Hyundai_Sonata_Hybrid_Blue_thrml.yaml`; its 2016 Prius "fails to meet the speed trace"
+in WLTC's extra-high phase); the cycle is this project's `cycles/wltc_3b.csv` (same
 speeds, 1 s samples). Timed: the simulation alone (`SimDrive.run`), best of 5, after a
 warm-up; the vehicle and cycle are built once outside the timing.
 """
