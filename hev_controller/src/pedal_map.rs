@@ -20,6 +20,13 @@
 //! when v and p lie in the entry window and |a| is small, left when v or p leave the wider
 //! exit window. Below `soc_low_map_enter` the low-SOC borders (Fig. 3.17) apply, above
 //! `soc_low_map_exit` the high-SOC ones (Fig. 3.16).
+//!
+//! **Two high-SOC maps.** The initial layout (strategy 0) has its own high-SOC borders
+//! (`initial_series_pedal_*_high_soc`, when the data file gives them): its rule-based map
+//! makes series the main mode (§3.2.1), so its ICE runs often and charges (§4.3). The
+//! driveability controller starts the ICE later, where TC1 would (§4.2: "the driveability
+//! controller not only affects the rpm relation, but also the starting point of the ICE").
+//! [`PedalMap::for_initial_layout`] selects which set applies.
 
 use hev_data::tables::Curve;
 use hev_data::{ElectricMachine, VehicleData};
@@ -47,8 +54,13 @@ pub struct PedalMapState {
 #[derive(Clone, Debug, PartialEq)]
 pub struct PedalMap {
     pub em: ElectricMachine,
+    /// The high-SOC borders in use (the initial layout's or the driveability controller's).
     pub rising_high: Curve,
     pub falling_high: Curve,
+    /// The high-SOC borders of each layout: (rising, falling) of the initial layout, of the
+    /// driveability controller (the same when the data file gives no initial-layout map).
+    pub high_initial: (Curve, Curve),
+    pub high_driveability: (Curve, Curve),
     pub rising_low: Curve,
     pub falling_low: Curve,
     pub soc_low_enter: f64,
@@ -63,10 +75,17 @@ pub struct PedalMap {
 impl PedalMap {
     pub fn from_data(data: &VehicleData) -> Self {
         let s = &data.strategy;
+        let high_driveability = (s.series_pedal_rising_high_soc.clone(), s.series_pedal_falling_high_soc.clone());
+        let high_initial = match (&s.initial_series_pedal_rising_high_soc, &s.initial_series_pedal_falling_high_soc) {
+            (Some(rising), Some(falling)) => (rising.clone(), falling.clone()),
+            _ => high_driveability.clone(),
+        };
         PedalMap {
             em: data.traction_machine.clone(),
-            rising_high: s.series_pedal_rising_high_soc.clone(),
-            falling_high: s.series_pedal_falling_high_soc.clone(),
+            rising_high: high_initial.0.clone(),
+            falling_high: high_initial.1.clone(),
+            high_initial,
+            high_driveability,
             rising_low: s.series_pedal_rising_low_soc.clone(),
             falling_low: s.series_pedal_falling_low_soc.clone(),
             soc_low_enter: s.soc_low_map_enter.value,
@@ -77,6 +96,14 @@ impl PedalMap {
             parallel_pedal_exit: (s.parallel_pedal_exit_min.value, s.parallel_pedal_exit_max.value),
             parallel_accel_max: s.parallel_accel_max.value,
         }
+    }
+
+    /// The same map with the initial layout's high-SOC borders (`true`, the state after
+    /// [`Self::from_data`]) or the driveability controller's (`false`).
+    pub fn for_initial_layout(mut self, initial: bool) -> Self {
+        let (rising, falling) = if initial { &self.high_initial } else { &self.high_driveability };
+        (self.rising_high, self.falling_high) = (rising.clone(), falling.clone());
+        self
     }
 
     /// EM torque demand of the accelerator pedal: p · T_EM,max(ω_EM) [N·m] (p clamped to

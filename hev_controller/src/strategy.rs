@@ -347,6 +347,7 @@ impl Strategy {
     pub fn with_driveability(mut self, on: bool) -> Self {
         self.layout = if on { StrategyLayout::Driveability } else { StrategyLayout::Initial };
         self.ice.min_off_time = if on { self.min_off_time_driveability } else { self.min_off_time_initial };
+        self.map = self.map.for_initial_layout(!on);
         self
     }
 
@@ -987,10 +988,11 @@ mod tests {
     }
 
     /// Issue #12 / thesis §4.2 (50 % load: eco starts the ICE where TC1 does): at pedals up
-    /// to 0.5 the high-SOC map's rising border never asks for series before TC1 would.
+    /// to 0.5 the driveability controller's high-SOC rising border never asks for series
+    /// before TC1 would.
     #[test]
     fn high_soc_map_starts_no_earlier_than_tc1_up_to_half_pedal() {
-        let s = Strategy::from_data(&crate::default_data());
+        let s = Strategy::from_data(&crate::default_data()).with_driveability(true);
         for i in 0..=450 {
             let v = 0.1 * i as f64;
             let p_tc1 = tc1_pedal(&s, v);
@@ -1002,6 +1004,50 @@ mod tests {
                 assert!(border >= p_tc1.min(0.5), "{v} m/s: border {border} below TC1's pedal {p_tc1}");
             }
         }
+    }
+
+    /// The initial layout's high-SOC map (§3.2.1: series is the main mode): the rising
+    /// border lies where the pedal's EM power p·T_EM,max·ω_EM reaches 20 kW (the eCVT line's
+    /// efficient range), the falling one where it falls to 10 kW (the line's idle speed),
+    /// at every breakpoint within the data file's rounding (0.001 of pedal, capped at 1.0 /
+    /// 0.9 where the power is out of reach); between breakpoints the chord lies above the
+    /// border's 1/v curve, so it asks for a little more than 20 kW there. The driveability
+    /// controller keeps its own (TC1) borders, and a data file without the initial-layout
+    /// map gives both layouts the same.
+    #[test]
+    fn initial_layout_high_soc_map_is_series_from_20_kw() {
+        let data = crate::default_data();
+        let initial = Strategy::from_data(&data);
+        let power = |p: f64, v: f64| {
+            let w_em = v / 0.317 * 8.379;
+            initial.map.em_torque_demand(p, w_em) * w_em
+        };
+        let rising = data.strategy.initial_series_pedal_rising_high_soc.clone().unwrap();
+        for (&v, &p) in rising.x.iter().zip(&rising.y) {
+            assert_eq!(initial.map.series_borders(v, false).0, p, "the initial layout uses its map at {v} m/s");
+            if p < 1.0 {
+                assert!(power(p, v) >= 20e3 && power(p - 0.001, v) < 20e3, "{v} m/s: {p} gives {} W", power(p, v));
+            } else {
+                assert!(power(1.0, v) <= 20e3 * 1.01, "{v} m/s: full pedal gives {} W", power(1.0, v));
+            }
+        }
+        let falling = data.strategy.initial_series_pedal_falling_high_soc.clone().unwrap();
+        for (&v, &p) in falling.x.iter().zip(&falling.y) {
+            if p < 0.9 {
+                assert!(power(p, v) <= 10e3 && power(p + 0.001, v) > 10e3, "{v} m/s: {p} gives {} W", power(p, v));
+            }
+        }
+        // At 10 m/s and 30 % pedal (24 kW) the initial layout asks for series at high SOC,
+        // the driveability controller does not (TC1: 50 kW).
+        let drive = Strategy::from_data(&data).with_driveability(true);
+        assert!(initial.map.series_borders(10.0, false).0 < 0.3);
+        assert!(drive.map.series_borders(10.0, false).0 > 0.3);
+        assert_eq!(drive.with_driveability(false).map, initial.map, "back to the initial layout's map");
+        let mut old = data.clone();
+        old.strategy.initial_series_pedal_rising_high_soc = None;
+        old.strategy.initial_series_pedal_falling_high_soc = None;
+        let (a, b) = (Strategy::from_data(&old), Strategy::from_data(&old).with_driveability(true));
+        assert_eq!(a.map.series_borders(10.0, false), b.map.series_borders(10.0, false));
     }
 
     fn cruise(pedal_acc: f64, pedal_brake: f64, v: f64, soc: f64) -> Inputs {

@@ -17,11 +17,12 @@ use hev_plant::{DriverMode, Plant, PlantInputs};
 
 #[test]
 fn fuel_engine_speed_and_correlation_on_wltc_from_soc_0_9() {
-    // Issue #12, thesis §4.3 (SOC_0 = 0.9): the initial layout (free eCVT engine) against the
-    // driveability controller (ICE torque from the eCVT line for the requested power, EG as a
-    // one-sided speed cap at f(v, style)). Measured (docs/driveability.md): SOC-corrected
-    // eco 4.47 < normal 4.49 < sporty 4.60 < initial 5.36 l/100 km; corr(ω_ICE, v) eco 0.81,
-    // normal 0.68, initial 0.39. (UDDS from 0.9 runs all-electric in every layout.)
+    // Issue #12, thesis §4.3 (SOC_0 = 0.9): the initial layout (free eCVT engine, its own
+    // high-SOC map: series from 20 kW) against the driveability controller (ICE torque from
+    // the eCVT line for the requested power, EG as a one-sided speed cap at f(v, style)).
+    // Measured (docs/driveability.md): SOC-corrected eco 4.47 < normal 4.49 < sporty 4.60 <
+    // initial 5.02 l/100 km; corr(ω_ICE, v) eco 0.81, normal 0.68, initial −0.30. (UDDS from
+    // 0.9 runs all-electric for the driveability controller.)
     let wltc = cycle("wltc_3b.csv");
     let jobs = [
         ("WLTC strategy 0", Controller::Initial),

@@ -23,10 +23,9 @@ fn rgb(hex: u32) -> RGBColor {
     RGBColor((hex >> 16) as u8, (hex >> 8) as u8, hex as u8)
 }
 
-/// One panel: the operating-mode regions of the high- (`low == false`) or the low-SOC map
-/// over vehicle speed [km/h] and accelerator pedal [1].
-fn panel(area: &DrawingArea<SVGBackend<'_>, Shift>, map: &PedalMap, low: bool) {
-    let title = if low { "low SOC (Fig. 3.17 variant)" } else { "high SOC (Fig. 3.16 variant)" };
+/// One panel titled `title`: the operating-mode regions of the high- (`low == false`) or the
+/// low-SOC map over vehicle speed [km/h] and accelerator pedal [1].
+fn panel(area: &DrawingArea<SVGBackend<'_>, Shift>, map: &PedalMap, low: bool, title: &str) {
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, 14).into_font().style(FontStyle::Bold))
         .margin(10)
@@ -84,15 +83,21 @@ fn panel(area: &DrawingArea<SVGBackend<'_>, Shift>, map: &PedalMap, low: bool) {
     chart.plotting_area().draw(&Rectangle::new([(0.0, 0.0), (V_MAX_KMH, 1.0)], BLACK.stroke_width(1))).unwrap();
 }
 
+/// The three maps side by side: high SOC for the initial layout and for the driveability
+/// controller, low SOC (both layouts).
 fn picture(map: &PedalMap) -> String {
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (2 * PANEL_W, PANEL_H + LEGEND_H)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (3 * PANEL_W, PANEL_H + LEGEND_H)).into_drawing_area();
         root.fill(&WHITE).unwrap();
         let (panels, legend) = root.split_vertically(PANEL_H);
-        let (left, right) = panels.split_horizontally(PANEL_W);
-        panel(&left, map, false);
-        panel(&right, map, true);
+        let (left, rest) = panels.split_horizontally(PANEL_W);
+        let (middle, right) = rest.split_horizontally(PANEL_W);
+        let initial = map.clone().for_initial_layout(true);
+        let driveability = map.clone().for_initial_layout(false);
+        panel(&left, &initial, false, "high SOC, initial layout (Fig. 3.16 variant)");
+        panel(&middle, &driveability, false, "high SOC, driveability controller");
+        panel(&right, map, true, "low SOC, both (Fig. 3.17 variant)");
         // Legend: a swatch and a text per item, three a row.
         let items = [
             (0xa05a00, "line", "electric → series (rising pedal)"),

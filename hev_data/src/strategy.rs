@@ -39,6 +39,14 @@ pub struct StrategyParameters {
     pub series_pedal_rising_low_soc: Curve,
     /// Series → electric, falling pedal, low SOC [m/s → 1].
     pub series_pedal_falling_low_soc: Curve,
+    /// The initial layout's (strategy 0's) electric → series border at high SOC [m/s → 1];
+    /// without it the initial layout uses `series_pedal_rising_high_soc` as strategies 1 and
+    /// 2 do. Give both initial-layout borders or neither.
+    #[serde(default)]
+    pub initial_series_pedal_rising_high_soc: Option<Curve>,
+    /// The initial layout's series → electric border at high SOC [m/s → 1].
+    #[serde(default)]
+    pub initial_series_pedal_falling_high_soc: Option<Curve>,
     /// Parallel mode may be entered from this speed up [m/s].
     pub parallel_speed_enter_min: Quantity,
     /// Parallel mode may be entered up to this speed [m/s].
@@ -167,16 +175,33 @@ impl StrategyParameters {
         ] {
             c.check(&k(name), "m/s", "1", 0.0, 1.0)?;
         }
+        let initial = match (&self.initial_series_pedal_rising_high_soc, &self.initial_series_pedal_falling_high_soc) {
+            (Some(rising), Some(falling)) => {
+                rising.check(&k("initial_series_pedal_rising_high_soc"), "m/s", "1", 0.0, 1.0)?;
+                falling.check(&k("initial_series_pedal_falling_high_soc"), "m/s", "1", 0.0, 1.0)?;
+                Some((rising, falling, "initial_series_pedal_", "high_soc"))
+            }
+            (None, None) => None,
+            (Some(_), None) | (None, Some(_)) => {
+                return Err(DataError(format!(
+                    "{section}: give both initial_series_pedal_rising_high_soc and \
+                     initial_series_pedal_falling_high_soc (the initial layout's high-SOC map) or neither"
+                )))
+            }
+        };
         // Hysteresis: the falling border lies below the rising one everywhere (checked at
         // the breakpoints of both curves; both are piecewise linear).
-        for (rising, falling, variant) in [
-            (&self.series_pedal_rising_high_soc, &self.series_pedal_falling_high_soc, "high_soc"),
-            (&self.series_pedal_rising_low_soc, &self.series_pedal_falling_low_soc, "low_soc"),
-        ] {
+        for (rising, falling, prefix, variant) in [
+            (&self.series_pedal_rising_high_soc, &self.series_pedal_falling_high_soc, "series_pedal_", "high_soc"),
+            (&self.series_pedal_rising_low_soc, &self.series_pedal_falling_low_soc, "series_pedal_", "low_soc"),
+        ]
+        .into_iter()
+        .chain(initial)
+        {
             for &v in rising.x.iter().chain(falling.x.iter()) {
                 if falling.eval(v) >= rising.eval(v) {
                     return Err(DataError(format!(
-                        "{section}.series_pedal_falling_{variant} ({}) must lie below {section}.series_pedal_rising_{variant} ({}) at {v} m/s (hysteresis)",
+                        "{section}.{prefix}falling_{variant} ({}) must lie below {section}.{prefix}rising_{variant} ({}) at {v} m/s (hysteresis)",
                         falling.eval(v),
                         rising.eval(v)
                     )));
@@ -312,6 +337,36 @@ mod tests {
         // A data file written before issue #12 (no entry): the default 0.
         let old = replace("charge_depleting = { value = 0.0,", "# charge_depleting = { value = 0.0,");
         assert_eq!(VehicleData::from_toml(&old, "x.toml").unwrap().strategy.charge_depleting.value, 0.0);
+    }
+
+    /// The initial layout's high-SOC map: optional (a data file written before it gives
+    /// both layouts one map), both borders or neither, and with its own hysteresis check.
+    #[test]
+    fn initial_layout_map_is_optional_paired_and_checked() {
+        let d = VehicleData::default_data().unwrap();
+        assert!(d.strategy.initial_series_pedal_rising_high_soc.is_some());
+        // A table cut out of the file (up to the blank line after it).
+        let cut = |s: &str, table: &str| {
+            let a = s.find(table).unwrap();
+            let b = a + s[a..].find("\n\n").unwrap() + 2;
+            format!("{}{}", &s[..a], &s[b..])
+        };
+        let rising = "[strategy.initial_series_pedal_rising_high_soc]";
+        let falling = "[strategy.initial_series_pedal_falling_high_soc]";
+        let without = cut(&cut(crate::DEFAULT_TOML, rising), falling);
+        let old = VehicleData::from_toml(&without, "x.toml").unwrap();
+        assert!(old.strategy.initial_series_pedal_rising_high_soc.is_none());
+        assert!(old.strategy.initial_series_pedal_falling_high_soc.is_none());
+        let one = cut(crate::DEFAULT_TOML, falling);
+        let e = VehicleData::from_toml(&one, "x.toml").unwrap_err();
+        assert!(e.0.contains("give both initial_series_pedal_rising_high_soc and"), "{}", e.0);
+        let crossed = replace("y = [0.9, 0.492, 0.246, 0.164, 0.123,", "y = [0.9, 0.492, 0.246, 0.164, 0.3,");
+        let e = VehicleData::from_toml(&crossed, "x.toml").unwrap_err();
+        assert_eq!(
+            e.0,
+            "x.toml: strategy.initial_series_pedal_falling_high_soc (0.3) must lie below \
+             strategy.initial_series_pedal_rising_high_soc (0.247) at 10 m/s (hysteresis)"
+        );
     }
 
     #[test]

@@ -235,14 +235,17 @@ fn thesis_fuel_relations_through_the_fmus_from_soc_0_9() {
                 t.ice_on_time
             );
         }
-        if runs.iter().all(|t| t.fuel_mass == 0.0) {
-            // UDDS from SOC 0.9: all three drive it electrically (the high-SOC map starts the
-            // ICE by TC1 only, which UDDS never reaches), so they are identical.
-            assert!((f[0] - f[1]).abs() < 0.01 * f[0] && (f[0] - f[2]).abs() < 0.01 * f[0], "{name}: {f:?}");
+        assert!(f[1] < f[0] && f[2] < f[0], "{name}: eco {} normal {} initial {}", f[1], f[2], f[0]);
+        assert!(u[1] < u[0] && u[2] < u[0], "{name} uncorrected: {u:?}");
+        if runs[1].fuel_mass == 0.0 && runs[2].fuel_mass == 0.0 {
+            // UDDS from SOC 0.9: eco and normal drive it electrically (the driveability
+            // controller's high-SOC map starts the ICE by TC1 only, which UDDS never
+            // reaches); the styles differ only in how the ICE runs, so they are equal.
+            assert!((f[1] - f[2]).abs() < 0.01 * f[1], "{name}: {f:?}");
             continue;
         }
-        assert!(f[1] < f[2] && f[2] < f[0], "{name}: eco {} normal {} initial {}", f[1], f[2], f[0]);
-        assert!(u[1] < u[2] && u[2] < u[0], "{name} uncorrected: {u:?}");
+        assert!(f[1] < f[2], "{name}: eco {} normal {}", f[1], f[2]);
+        assert!(u[1] < u[2], "{name} uncorrected: {u:?}");
         if name.contains("wltc") {
             assert!(f[1] < 0.95 * f[0], "{name}: eco {} not 5 % below the initial layout {}", f[1], f[0]);
         }
@@ -250,6 +253,8 @@ fn thesis_fuel_relations_through_the_fmus_from_soc_0_9() {
             assert!(u[1] < 0.85 * u[0], "{name}: eco {} not 15 % below the initial layout {} uncorrected", u[1], u[0]);
             assert!(runs[1].soc_final < 0.75 && runs[2].soc_final < 0.75, "{name}: styles end above 0.75");
             assert!(runs[0].soc_final > runs[1].soc_final + 0.1, "{name}: the initial layout ends higher");
+            // Thesis §4.3: the initial layout ends at 0.92 from 0.9 (issue #12: ≥ 0.85).
+            assert!(runs[0].soc_final >= 0.85, "{name}: the initial layout ends at {}", runs[0].soc_final);
         }
     }
 }
