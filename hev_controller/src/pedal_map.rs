@@ -58,9 +58,10 @@ pub struct PedalMap {
     pub rising_high: Curve,
     pub falling_high: Curve,
     /// The high-SOC borders of each layout: (rising, falling) of the initial layout, of the
-    /// driveability controller (the same when the data file gives no initial-layout map).
-    pub high_initial: (Curve, Curve),
-    pub high_driveability: (Curve, Curve),
+    /// driveability controller (the same when the data file gives no initial-layout map);
+    /// [`Self::for_initial_layout`] copies one pair into `rising_high` / `falling_high`.
+    high_initial: (Curve, Curve),
+    high_driveability: (Curve, Curve),
     pub rising_low: Curve,
     pub falling_low: Curve,
     pub soc_low_enter: f64,
@@ -186,7 +187,19 @@ mod tests {
 
     #[test]
     fn series_borders_with_hysteresis() {
+        for m in both_layouts() {
+            series_borders_with_hysteresis_of(&m);
+        }
+    }
+
+    /// The map with the initial layout's and with the driveability controller's high-SOC
+    /// borders.
+    fn both_layouts() -> [PedalMap; 2] {
         let m = PedalMap::from_data(&crate::default_data());
+        [m.clone().for_initial_layout(true), m.for_initial_layout(false)]
+    }
+
+    fn series_borders_with_hysteresis_of(m: &PedalMap) {
         for low in [false, true] {
             let mut st = PedalMapState { mode: MapMode::Electric, low_soc: low };
             let soc = if low { 0.35 } else { 0.8 };
@@ -204,7 +217,12 @@ mod tests {
 
     #[test]
     fn a_pedal_dithering_inside_the_band_does_not_toggle() {
-        let m = PedalMap::from_data(&crate::default_data());
+        for m in both_layouts() {
+            a_pedal_dithering_inside_the_band_does_not_toggle_in(&m);
+        }
+    }
+
+    fn a_pedal_dithering_inside_the_band_does_not_toggle_in(m: &PedalMap) {
         for start in [MapMode::Electric, MapMode::Series] {
             let mut st = PedalMapState { mode: start, low_soc: false };
             for v in [3.0, 10.0, 17.0, 24.0, 35.0] {
@@ -222,12 +240,14 @@ mod tests {
 
     #[test]
     fn low_soc_map_has_lower_borders_and_its_own_hysteresis() {
-        let m = PedalMap::from_data(&crate::default_data());
-        for v in [0.0, 5.0, 12.0, 20.0, 30.0, 45.0] {
-            let (rh, fh) = m.series_borders(v, false);
-            let (rl, fl) = m.series_borders(v, true);
-            assert!(rl < rh && fl < fh, "{v}");
+        for m in both_layouts() {
+            for v in [0.0, 5.0, 12.0, 20.0, 30.0, 45.0] {
+                let (rh, fh) = m.series_borders(v, false);
+                let (rl, fl) = m.series_borders(v, true);
+                assert!(rl < rh && fl < fh, "{v}");
+            }
         }
+        let m = PedalMap::from_data(&crate::default_data());
         let mut st = m.initial_state(0.6);
         assert!(!st.low_soc);
         m.update(&mut st, 0.0, 0.0, 0.0, 0.449);

@@ -4,7 +4,9 @@
 //! (strategy 1, thesis §3.3, docs/driveability.md): the classifier's style adapts the pedal
 //! (Fig. 3.37), sets the series engine speed f(v, style) with the ICE torque on the eCVT line
 //! at that speed, and the EM request is limited in advance by the feed-forward (3.73)–(3.78).
-//! Strategy 0 is unchanged by it (the classifier runs in both and only reports `style`).
+//! It also switches the mode map's high-SOC borders from the initial layout's to its own
+//! (on TC1; [`crate::pedal_map::PedalMap::for_initial_layout`]). Strategy 0 is otherwise
+//! unchanged by it (the classifier runs in both and only reports `style`).
 //!
 //! Each step, from the inputs at the start of the step:
 //!
@@ -347,7 +349,9 @@ impl Strategy {
     pub fn with_driveability(mut self, on: bool) -> Self {
         self.layout = if on { StrategyLayout::Driveability } else { StrategyLayout::Initial };
         self.ice.min_off_time = if on { self.min_off_time_driveability } else { self.min_off_time_initial };
-        self.map = self.map.for_initial_layout(!on);
+        // The initial layout's own high-SOC map belongs to its free eCVT engine; the
+        // load-following reference keeps the driveability controller's (as before).
+        self.map = self.map.for_initial_layout(!on && self.initial_rule == InitialRule::FreeEcvt);
         self
     }
 
@@ -1006,20 +1010,20 @@ mod tests {
         }
     }
 
-    /// The initial layout's high-SOC map (§3.2.1: series is the main mode): the rising
-    /// border lies where the pedal's EM power p·T_EM,max·ω_EM reaches 20 kW (the eCVT line's
-    /// efficient range), the falling one where it falls to 10 kW (the line's idle speed),
-    /// at every breakpoint within the data file's rounding (0.001 of pedal, capped at 1.0 /
-    /// 0.9 where the power is out of reach); between breakpoints the chord lies above the
-    /// border's 1/v curve, so it asks for a little more than 20 kW there. The driveability
-    /// controller keeps its own (TC1) borders, and a data file without the initial-layout
-    /// map gives both layouts the same.
+    /// The initial layout's high-SOC map: the rising border lies where the pedal's EM power
+    /// p·T_EM,max·ω_EM reaches 20 kW, the falling one where it falls to 10 kW, at every
+    /// breakpoint within the data file's rounding (0.001 of pedal; 1.0 / 0.9 where the
+    /// power is out of reach), and every 0.1 m/s in between within the chord's overshoot of
+    /// the 1/v curve (≤ 23 kW rising, ≤ 11.5 kW falling, never below 20 / 9 kW). The
+    /// driveability controller and the load-following initial layout keep the TC1 borders,
+    /// and a data file without the initial-layout map gives every layout the same.
     #[test]
     fn initial_layout_high_soc_map_is_series_from_20_kw() {
         let data = crate::default_data();
         let initial = Strategy::from_data(&data);
+        let ratio = data.driveline.em_to_wheel_ratio() / data.vehicle.wheel_radius.value;
         let power = |p: f64, v: f64| {
-            let w_em = v / 0.317 * 8.379;
+            let w_em = v * ratio;
             initial.map.em_torque_demand(p, w_em) * w_em
         };
         let rising = data.strategy.initial_series_pedal_rising_high_soc.clone().unwrap();
@@ -1035,6 +1039,18 @@ mod tests {
         for (&v, &p) in falling.x.iter().zip(&falling.y) {
             if p < 0.9 {
                 assert!(power(p, v) <= 10e3 && power(p + 0.001, v) > 10e3, "{v} m/s: {p} gives {} W", power(p, v));
+            } else {
+                assert!(power(0.9, v) <= 10e3 * 1.01, "{v} m/s: 0.9 pedal gives {} W", power(0.9, v));
+            }
+        }
+        for i in 25..=400 {
+            let v = 0.1 * i as f64;
+            let (rise, fall) = initial.map.series_borders(v, false);
+            if rise < 1.0 {
+                assert!((20e3..=23e3).contains(&power(rise, v)), "{v} m/s: rising {rise}, {} W", power(rise, v));
+            }
+            if v >= 2.5 {
+                assert!((9e3..=11.5e3).contains(&power(fall, v)), "{v} m/s: falling {fall}, {} W", power(fall, v));
             }
         }
         // At 10 m/s and 30 % pedal (24 kW) the initial layout asks for series at high SOC,
@@ -1042,7 +1058,9 @@ mod tests {
         let drive = Strategy::from_data(&data).with_driveability(true);
         assert!(initial.map.series_borders(10.0, false).0 < 0.3);
         assert!(drive.map.series_borders(10.0, false).0 > 0.3);
-        assert_eq!(drive.with_driveability(false).map, initial.map, "back to the initial layout's map");
+        assert_eq!(drive.clone().with_driveability(false).map, initial.map, "back to the initial layout's map");
+        let following = Strategy::from_data(&data).with_initial_rule(InitialRule::LoadFollowing);
+        assert_eq!(following.map, drive.map, "the load-following reference keeps the TC1 borders");
         let mut old = data.clone();
         old.strategy.initial_series_pedal_rising_high_soc = None;
         old.strategy.initial_series_pedal_falling_high_soc = None;

@@ -129,7 +129,8 @@ fn simulate_with(
                     hs.ice.last_reason,
                     hev_controller::ccu::Reason::Tc1 | hev_controller::ccu::Reason::SocLow
                 );
-                if gap < 2.0 && !forced {
+                // The layout's minimum off time (strategy 0's free engine: 1 s, §4.3).
+                if gap < strategy.ice.min_off_time && !forced {
                     f.chatter_starts += 1;
                 }
             }
@@ -170,7 +171,7 @@ fn simulate_with(
 fn check_common(name: &str, f: &Figures) {
     println!("{name}: {f:#?}");
     f.battery.assert_within_table_3_1(name);
-    assert_eq!(f.chatter_starts, 0, "{name}: ICE restarted within 2 s of a stop without a TC");
+    assert_eq!(f.chatter_starts, 0, "{name}: ICE restarted within the minimum off time of a stop without a TC");
     // Start routine: the EG motors the ICE to idle speed within 0.6 s; stop (from up to 6200 rpm,
     // the EG giving way to recuperation) within 3 s.
     assert!(f.start_duration_max < 0.6, "{name}: start took {} s", f.start_duration_max);

@@ -821,7 +821,7 @@ impl DpSolver {
         // then happen among the pool's threads (the idle one steals a part), instead of the
         // calling thread handing every step to the pool and sleeping until it is done, a
         // wake-up per step that cost more than the second thread saved (issue #13: 3646 ×
-        // 4096 with two layers 91–116 ms before, 65–73 ms after, on two cores).
+        // 4096 with two layers 91–116 ms before, 64–70 ms after, on two cores).
         if parts > 1 {
             rayon::scope(|_| recursion());
         } else {

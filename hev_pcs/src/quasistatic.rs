@@ -317,7 +317,8 @@ impl QuasistaticModel {
             ice_power_max,
             battery: b.clone(),
             battery_temp: data.pcs.battery_temperature.value,
-            map: PedalMap::from_data(data),
+            // Only its parallel window is read; the borders are the driveability controller's.
+            map: PedalMap::from_data(data).for_initial_layout(false),
             parallel_mode: data.pcs.parallel_mode.value == 1.0,
             clutch_per_em: i2 / i1,
             capacity: b.capacity.value * 3600.0,
