@@ -973,7 +973,8 @@ mod tests {
     /// The accelerator pedal at which TC1's power clause (3.64) fires at speed `v` (EM
     /// electrical power of p·T_EM,max = P_dchg − 30 kW; > 1 when even full pedal does not).
     fn tc1_pedal(s: &Strategy, v: f64) -> f64 {
-        let w_em = v / 0.317 * 8.379;
+        let data = crate::default_data();
+        let w_em = v * data.driveline.em_to_wheel_ratio() / data.vehicle.wheel_radius.value;
         let p_start = s.ice.limits.p_dchg - crate::ccu::TC1_POWER_MARGIN;
         let p_el = |p: f64| electrical_power(&s.em, w_em, s.map.em_torque_demand(p, w_em));
         if p_el(1.0) <= p_start {

@@ -357,9 +357,14 @@ mod tests {
         let old = VehicleData::from_toml(&without, "x.toml").unwrap();
         assert!(old.strategy.initial_series_pedal_rising_high_soc.is_none());
         assert!(old.strategy.initial_series_pedal_falling_high_soc.is_none());
-        let one = cut(crate::DEFAULT_TOML, falling);
-        let e = VehicleData::from_toml(&one, "x.toml").unwrap_err();
-        assert!(e.0.contains("give both initial_series_pedal_rising_high_soc and"), "{}", e.0);
+        for table in [falling, rising] {
+            let one = cut(crate::DEFAULT_TOML, table);
+            let e = VehicleData::from_toml(&one, "x.toml").unwrap_err();
+            assert!(e.0.contains("give both initial_series_pedal_rising_high_soc and"), "{table}: {}", e.0);
+        }
+        let above_one = replace("y = [1.0, 0.986, 0.493,", "y = [1.2, 0.986, 0.493,");
+        let e = VehicleData::from_toml(&above_one, "x.toml").unwrap_err();
+        assert!(e.0.contains("strategy.initial_series_pedal_rising_high_soc"), "{}", e.0);
         let crossed = replace("y = [0.9, 0.492, 0.246, 0.164, 0.123,", "y = [0.9, 0.492, 0.246, 0.164, 0.3,");
         let e = VehicleData::from_toml(&crossed, "x.toml").unwrap_err();
         assert_eq!(
