@@ -26,7 +26,8 @@
 //! makes series the main mode (§3.2.1), so its ICE runs often and charges (§4.3). The
 //! driveability controller starts the ICE later, where TC1 would (§4.2: "the driveability
 //! controller not only affects the rpm relation, but also the starting point of the ICE").
-//! [`PedalMap::for_initial_layout`] selects which set applies.
+//! Two maps are an assumption that departs from §4.3 in one respect (docs/strategy.md, "Two
+//! high-SOC mode maps"). [`PedalMap::for_initial_layout`] selects which set applies.
 
 use hev_data::tables::Curve;
 use hev_data::{ElectricMachine, VehicleData};
@@ -54,14 +55,12 @@ pub struct PedalMapState {
 #[derive(Clone, Debug, PartialEq)]
 pub struct PedalMap {
     pub em: ElectricMachine,
-    /// The high-SOC borders in use (the initial layout's or the driveability controller's).
-    pub rising_high: Curve,
-    pub falling_high: Curve,
-    /// The high-SOC borders of each layout: (rising, falling) of the initial layout, of the
-    /// driveability controller (the same when the data file gives no initial-layout map);
-    /// [`Self::for_initial_layout`] copies one pair into `rising_high` / `falling_high`.
+    /// The high-SOC borders (rising, falling) of each layout: of the initial layout, of the
+    /// driveability controller (the same when the data file gives no initial-layout map).
     high_initial: (Curve, Curve),
     high_driveability: (Curve, Curve),
+    /// Which high-SOC pair applies ([`Self::for_initial_layout`]).
+    initial_layout: bool,
     pub rising_low: Curve,
     pub falling_low: Curve,
     pub soc_low_enter: f64,
@@ -83,10 +82,9 @@ impl PedalMap {
         };
         PedalMap {
             em: data.traction_machine.clone(),
-            rising_high: high_initial.0.clone(),
-            falling_high: high_initial.1.clone(),
             high_initial,
             high_driveability,
+            initial_layout: true,
             rising_low: s.series_pedal_rising_low_soc.clone(),
             falling_low: s.series_pedal_falling_low_soc.clone(),
             soc_low_enter: s.soc_low_map_enter.value,
@@ -102,8 +100,7 @@ impl PedalMap {
     /// The same map with the initial layout's high-SOC borders (`true`, the state after
     /// [`Self::from_data`]) or the driveability controller's (`false`).
     pub fn for_initial_layout(mut self, initial: bool) -> Self {
-        let (rising, falling) = if initial { &self.high_initial } else { &self.high_driveability };
-        (self.rising_high, self.falling_high) = (rising.clone(), falling.clone());
+        self.initial_layout = initial;
         self
     }
 
@@ -124,7 +121,8 @@ impl PedalMap {
         if low_soc {
             (self.rising_low.eval(v), self.falling_low.eval(v))
         } else {
-            (self.rising_high.eval(v), self.falling_high.eval(v))
+            let (rising, falling) = if self.initial_layout { &self.high_initial } else { &self.high_driveability };
+            (rising.eval(v), falling.eval(v))
         }
     }
 

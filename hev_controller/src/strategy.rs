@@ -303,8 +303,7 @@ impl Strategy {
             InitialRule::FreeEcvt => s.initial_ice_min_off_time.value,
             InitialRule::LoadFollowing => s.ice_min_off_time.value,
         };
-        let mut ice = IceMachine::from_data(data);
-        ice.min_off_time = min_off_time_initial;
+        let ice = IceMachine::from_data(data);
         Strategy {
             map: PedalMap::from_data(data),
             braking: Braking::from_data(data),
@@ -343,6 +342,8 @@ impl Strategy {
             engine_speed: EngineSpeed::from_data(data),
             pedal_response: PedalResponse::from_data(data),
         }
+        // The layout's minimum off time and high-SOC map, set in one place.
+        .with_driveability(false)
     }
 
     /// The same strategy with the driveability controller (strategy 1 of SPEC §5) on or off.
@@ -972,9 +973,13 @@ mod tests {
 
     /// The accelerator pedal at which TC1's power clause (3.64) fires at speed `v` (EM
     /// electrical power of p·T_EM,max = P_dchg − 30 kW; > 1 when even full pedal does not).
+    /// The traction machine's speed at vehicle speed `v` [rad/s].
+    fn em_speed(data: &VehicleData, v: f64) -> f64 {
+        v * data.driveline.em_to_wheel_ratio() / data.vehicle.wheel_radius.value
+    }
+
     fn tc1_pedal(s: &Strategy, v: f64) -> f64 {
-        let data = crate::default_data();
-        let w_em = v * data.driveline.em_to_wheel_ratio() / data.vehicle.wheel_radius.value;
+        let w_em = em_speed(&crate::default_data(), v);
         let p_start = s.ice.limits.p_dchg - crate::ccu::TC1_POWER_MARGIN;
         let p_el = |p: f64| electrical_power(&s.em, w_em, s.map.em_torque_demand(p, w_em));
         if p_el(1.0) <= p_start {
@@ -1022,9 +1027,8 @@ mod tests {
     fn initial_layout_high_soc_map_is_series_from_20_kw() {
         let data = crate::default_data();
         let initial = Strategy::from_data(&data);
-        let ratio = data.driveline.em_to_wheel_ratio() / data.vehicle.wheel_radius.value;
         let power = |p: f64, v: f64| {
-            let w_em = v * ratio;
+            let w_em = em_speed(&data, v);
             initial.map.em_torque_demand(p, w_em) * w_em
         };
         let rising = data.strategy.initial_series_pedal_rising_high_soc.clone().unwrap();

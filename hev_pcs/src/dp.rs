@@ -781,18 +781,7 @@ impl DpSolver {
                     recursion_part(&nodes, &limits, &step, next, p * part, out, g, layers, scratch)
                 };
                 if !parallel {
-                    let out = CostToGoRows { cost0: cur0, cost1: cur1, j0, j1 };
-                    recursion_part(
-                        &nodes,
-                        &limits,
-                        &step,
-                        next,
-                        0,
-                        out,
-                        g,
-                        layers,
-                        &mut self.scratch[..serial_scratch],
-                    );
+                    task(0, CostToGoRows { cost0: cur0, cost1: cur1, j0, j1 }, &mut self.scratch[..serial_scratch]);
                 } else {
                     use rayon::prelude::*;
                     let scratch = self.scratch.par_chunks_mut(part_scratch);

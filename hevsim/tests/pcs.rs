@@ -230,9 +230,10 @@ fn with_the_default_start_cost_the_ice_starts_less_often_than_in_strategy_0() {
     let penalised = long_trip(2, ECO);
     let initial = long_trip(0, ECO);
     let starts = (penalised.totals.ice_starts, plain.totals.ice_starts, initial.totals.ice_starts);
-    // Measured 10 vs 15 vs 12 (11 vs 22 vs 12 while the fuel's start transient was the
-    // generator's 1 s: a start then cost the model less fuel, so it started more often
-    // without the cost). At least a fifth fewer with the cost.
+    // Measured 10 vs 15 vs 52 (strategy 0: 12 before it had its own high-SOC map; 11 vs 22
+    // while the fuel's start transient was the generator's 1 s: a start then cost the model
+    // less fuel, so it started more often without the cost). At least a fifth fewer with
+    // the cost.
     assert!(10 * starts.0 <= 8 * starts.1, "penalised vs plain: {starts:?}");
     assert!(starts.0 < starts.2, "penalised vs strategy 0: {starts:?}");
     // ... for no more fuel (within 1 %), the same final SOC.
