@@ -17,7 +17,9 @@ use hev_data::engine::EcvtLine;
 use hev_data::{ElectricMachine, Engine, VehicleData};
 use serde::{Deserialize, Serialize};
 
-use crate::{finite_or, lag_factor};
+#[cfg(test)]
+use crate::lag_factor;
+use crate::{finite_or, NominalLag};
 
 /// Parameters of the series-mode control.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,6 +36,8 @@ pub struct Ecvt {
     pub speed_rate_max: f64,
     pub kp: f64,
     pub ki: f64,
+    /// The torque estimate's factor at the nominal step.
+    torque_lag: NominalLag,
 }
 
 /// The controller's memory.
@@ -72,6 +76,7 @@ impl Ecvt {
         let d = &data.driveline;
         let s = &data.strategy;
         let eg_ratio = d.eg_ratio.value;
+        let torque_time = e.dead_time.value + e.lag_time_constant.value;
         Ecvt {
             engine: e.clone(),
             eg: data.generator_machine.clone(),
@@ -80,10 +85,11 @@ impl Ecvt {
                 + data.generator_machine.rotor_inertia.value * eg_ratio * eg_ratio
                 + d.inertia_clutch_input.value,
             eg_ratio,
-            torque_time: e.dead_time.value + e.lag_time_constant.value,
+            torque_time,
             speed_rate_max: s.speed_rate_max.value,
             kp: s.eg_speed_gain.value,
             ki: s.eg_speed_integral_gain.value,
+            torque_lag: NominalLag::new(torque_time),
         }
     }
 
@@ -117,7 +123,7 @@ impl Ecvt {
         } else {
             self.engine.drag_torque(omega) * (omega / 2.0).clamp(-1.0, 1.0)
         };
-        st.torque_estimate += lag_factor(h, self.torque_time) * (target - st.torque_estimate);
+        st.torque_estimate += self.torque_lag.factor(h, self.torque_time) * (target - st.torque_estimate);
     }
 
     /// One step of the series control: ICE at `torque` (a point of the line, or any torque),

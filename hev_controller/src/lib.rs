@@ -49,6 +49,34 @@ pub(crate) fn lag_factor(h: f64, tau: f64) -> f64 {
     }
 }
 
+/// The communication step the factors of [`NominalLag`] are computed for [s]: the master's
+/// and the FMUs' default (SPEC §3).
+pub(crate) const NOMINAL_STEP: f64 = 1e-3;
+
+/// [`lag_factor`] at [`NOMINAL_STEP`] for one time constant, computed once: the same
+/// factor bit for bit without an `exp` every step. Any other step, or a time constant
+/// changed since, is computed as before.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct NominalLag {
+    tau: f64,
+    factor: f64,
+}
+
+impl NominalLag {
+    pub(crate) fn new(tau: f64) -> Self {
+        Self { tau, factor: lag_factor(NOMINAL_STEP, tau) }
+    }
+
+    /// [`lag_factor`]`(h, tau)`.
+    pub(crate) fn factor(&self, h: f64, tau: f64) -> f64 {
+        if h.to_bits() == NOMINAL_STEP.to_bits() && tau.to_bits() == self.tau.to_bits() {
+            self.factor
+        } else {
+            lag_factor(h, tau)
+        }
+    }
+}
+
 /// The shipped vehicle data (`data/hev_default.toml`), for the unit tests.
 #[cfg(test)]
 pub(crate) fn default_data() -> hev_data::VehicleData {

@@ -38,7 +38,7 @@ use crate::ecvt::{pedal_for_torque, Ecvt, EcvtState};
 use crate::engine_speed::EngineSpeed;
 use crate::pedal_map::{MapMode, PedalMap, PedalMapState};
 use crate::pedal_response::{feed_forward_torque, FeedForwardLimits, PedalResponse};
-use crate::{finite_or, lag_factor};
+use crate::{finite_or, NominalLag};
 
 /// The HCU inputs of SPEC §3 that strategy 0 uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -201,6 +201,9 @@ pub struct Strategy {
     pub classifier: Classifier,
     pub engine_speed: EngineSpeed,
     pub pedal_response: PedalResponse,
+    /// The lag factors of every step at the nominal step: the EM's and the EG's torque
+    /// estimates and the ICE power demand filter.
+    lags: [NominalLag; 3],
 }
 
 /// Which operating strategy of the thesis runs: its initial rule-based layout (§3.2,
@@ -341,6 +344,11 @@ impl Strategy {
             classifier: Classifier::from_data(data),
             engine_speed: EngineSpeed::from_data(data),
             pedal_response: PedalResponse::from_data(data),
+            lags: [
+                NominalLag::new(data.traction_machine.torque_time_constant.value),
+                NominalLag::new(data.generator_machine.torque_time_constant.value),
+                NominalLag::new(s.power_demand_filter.value),
+            ],
         }
         // The layout's minimum off time and high-SOC map, set in one place.
         .with_driveability(false)
@@ -466,9 +474,9 @@ impl Strategy {
         self.within_battery_window(st, &d, ice_state, ice_torque_to_wheels, &mut out);
         // Torque estimates (the machines' first-order lags).
         st.em_torque_estimate +=
-            lag_factor(d.h, self.em.torque_time_constant.value) * (out.em_torque_dem - st.em_torque_estimate);
+            self.lags[0].factor(d.h, self.em.torque_time_constant.value) * (out.em_torque_dem - st.em_torque_estimate);
         st.eg_torque_estimate +=
-            lag_factor(d.h, self.eg.torque_time_constant.value) * (out.eg_torque_dem - st.eg_torque_estimate);
+            self.lags[1].factor(d.h, self.eg.torque_time_constant.value) * (out.eg_torque_dem - st.eg_torque_estimate);
         out.mode = self.mode(st, &d, ice_state, &out);
         out.style = d.style;
         st.last = out;
@@ -613,7 +621,7 @@ impl Strategy {
             eta_eg = self.eg.efficiency.eval(self.ecvt.eg_ratio * w, t / self.ecvt.eg_ratio).max(0.5);
         }
         let p_mech = p_el_demand / eta_eg;
-        let k = lag_factor(h, self.power_filter);
+        let k = self.lags[2].factor(h, self.power_filter);
         if !ice_state.running() {
             st.p_ice_filtered = self.ice_power_min;
         }

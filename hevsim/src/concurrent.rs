@@ -234,14 +234,16 @@ fn step(side: &mut Side<'_>, record: &mut Record, t: f64, h: f64) -> Result<(), 
 }
 
 /// Spins until `ready`; once the wait is longer than [`SPIN_BUDGET`], `idle` (park or
-/// yield) runs between looks instead of the spin. Whether it had to run `idle`.
+/// yield) runs between looks instead of the spin. Whether it had to run `idle`. The clock
+/// is first read after 64 spins (the budget counts from there): a short wait, the common
+/// one, reads no clock.
 fn wait(mut ready: impl FnMut() -> bool, mut idle: impl FnMut()) -> bool {
-    let started = Instant::now();
+    let mut started = None;
     let mut spins = 0u32;
     let mut idled = false;
     while !ready() {
         spins = spins.wrapping_add(1);
-        if spins % 64 == 0 && started.elapsed() > SPIN_BUDGET {
+        if spins % 64 == 0 && started.get_or_insert_with(Instant::now).elapsed() > SPIN_BUDGET {
             idle();
             idled = true;
         } else {

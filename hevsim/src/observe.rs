@@ -152,15 +152,17 @@ pub trait Observer {
 }
 
 /// The results rows as CSV: a header `time,<columns>` and one line per row, Reals in their
-/// shortest round-trip form (`{:?}`: the text parses back to the same bits), Integers and
-/// Booleans as integers.
+/// shortest round-trip form (the text parses back to the same bits; [`push_real`]),
+/// Integers and Booleans as integers.
 pub struct CsvRecorder<W: Write> {
     out: W,
+    /// The line being written (reused).
+    line: Vec<u8>,
 }
 
 impl<W: Write> CsvRecorder<W> {
     pub fn new(out: W) -> Self {
-        CsvRecorder { out }
+        CsvRecorder { out, line: Vec::new() }
     }
 
     /// The writer back.
@@ -171,6 +173,23 @@ impl<W: Write> CsvRecorder<W> {
 
 fn io(e: std::io::Error) -> String {
     format!("cannot write results: {e}")
+}
+
+/// Appends `x` in its shortest round-trip form (the text parses back to the same bits), as
+/// `{:?}` writes it: decimal notation for 10⁻⁴ ≤ |x| < 10¹⁶ (and zero), otherwise exponent
+/// notation. Within that range Ryū (`ryu`) writes it, several times faster than the
+/// formatter (the results rows are most of the master's own work per step); other values,
+/// where the two notations differ, go through the formatter. Where two shortest forms are
+/// equally close to the value (a decimal tie, e.g. 1000000000000000.25), Ryū takes the even
+/// last digit and `{:?}` the upper one: the same bits either way.
+fn push_real(line: &mut Vec<u8>, x: f64) {
+    let a = x.abs();
+    if a == 0.0 || (1e-4..1e16).contains(&a) {
+        line.extend_from_slice(ryu::Buffer::new().format_finite(x).as_bytes());
+    } else {
+        // Writing into a Vec cannot fail.
+        let _ = write!(line, "{x:?}");
+    }
 }
 
 impl<W: Write> Observer for CsvRecorder<W> {
@@ -187,15 +206,20 @@ impl<W: Write> Observer for CsvRecorder<W> {
     }
 
     fn row(&mut self, row: &Row) -> Result<(), String> {
-        write!(self.out, "{:?}", row.time).map_err(io)?;
+        let line = &mut self.line;
+        line.clear();
+        push_real(line, row.time);
         for v in row.values {
-            match v {
-                RowValue::Real(x) => write!(self.out, ",{x:?}"),
-                RowValue::Integer(i) | RowValue::Boolean(i) => write!(self.out, ",{i}"),
+            line.push(b',');
+            match *v {
+                RowValue::Real(x) => push_real(line, x),
+                RowValue::Integer(i) | RowValue::Boolean(i) => {
+                    line.extend_from_slice(itoa::Buffer::new().format(i).as_bytes())
+                }
             }
-            .map_err(io)?;
         }
-        writeln!(self.out).map_err(io)
+        line.push(b'\n');
+        self.out.write_all(line).map_err(io)
     }
 }
 
@@ -442,5 +466,58 @@ impl<A: Observer, B: Observer> Observer for (A, B) {
     fn finish(&mut self, end: &RunEnd) -> Result<(), String> {
         self.0.finish(end)?;
         self.1.finish(end)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::push_real;
+    use rand_chacha::rand_core::{RngCore, SeedableRng};
+
+    fn written(x: f64) -> String {
+        let mut line = Vec::new();
+        push_real(&mut line, x);
+        String::from_utf8(line).unwrap_or_default()
+    }
+
+    /// The results rows' Reals read back to the same bits and read as `{:?}` writes them —
+    /// the same text, or at a decimal tie the other of the two shortest forms (same length,
+    /// last digit one apart) — also at the edges of the range Ryū writes (10⁻⁴ and 10¹⁶ and
+    /// their neighbours), for zeros, non-finite values, integers, and a million random bit
+    /// patterns and magnitudes.
+    #[test]
+    fn reals_are_written_shortest_and_read_back_to_the_same_bits() {
+        let mut values = vec![0.0, -0.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE, f64::MAX];
+        for edge in [1e-4, 1e16, 1e-5, 1e15, 1.0, 0.1, 100.0] {
+            let bits = f64::to_bits(edge);
+            for d in 0..4u64 {
+                values.extend([f64::from_bits(bits + d), f64::from_bits(bits - d), -f64::from_bits(bits + d)]);
+            }
+        }
+        values.extend((0..2000).map(|i| f64::from(i) * 0.5 - 300.0));
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(20261225);
+        let mut unit = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        for _ in 0..500_000 {
+            values.push(f64::from_bits(((unit() * (1u64 << 53) as f64) as u64) << 11 | 0x3ff));
+            let magnitude = -8.0 + 28.0 * unit();
+            values.push((2.0 * unit() - 1.0) * 10f64.powf(magnitude));
+        }
+        for x in values {
+            let (ours, debug) = (written(x), format!("{x:?}"));
+            let back: f64 = ours.parse().unwrap_or(f64::NAN);
+            assert!(back.to_bits() == x.to_bits() || x.is_nan() && back.is_nan(), "{ours} for {x:?}");
+            if ours != debug {
+                let (a, b) = (ours.as_bytes(), debug.as_bytes());
+                let n = a.len();
+                let last_apart = n == b.len() && a[..n - 1] == b[..n - 1] && a[n - 1].abs_diff(b[n - 1]) == 1;
+                assert!(last_apart, "{ours} for {debug}");
+            }
+        }
+        // The tie of the documentation: 10¹⁵ + 0.25 (exact) lies halfway between both.
+        let tie = 1e15 + 0.25;
+        assert_eq!(
+            (written(tie), format!("{tie:?}")),
+            ("1000000000000000.2".to_owned(), "1000000000000000.3".to_owned())
+        );
     }
 }
