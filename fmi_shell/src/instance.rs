@@ -307,14 +307,17 @@ impl<M: Model> Instance<M> {
     }
 
     /// Checks that `function` may be called now; logs and refuses otherwise.
+    #[inline]
     pub fn allowed(&self, function: &str, mask: u32) -> bool {
-        if mask & self.phase.bit() != 0 {
-            true
-        } else {
-            self.log
-                .error(&format!("{function}: illegal call sequence: not allowed in state '{}'", self.phase.fmi_name()));
-            false
-        }
+        mask & self.phase.bit() != 0 || self.refuse_call(function)
+    }
+
+    /// Logs an illegal call sequence; false.
+    #[cold]
+    #[inline(never)]
+    fn refuse_call(&self, function: &str) -> bool {
+        self.log.error(&format!("{function}: illegal call sequence: not allowed in state '{}'", self.phase.fmi_name()));
+        false
     }
 
     /// Logs an error and returns `fmi2Error`.
@@ -493,9 +496,10 @@ impl<M: Model> Instance<M> {
         if vrs.len() != out.len() {
             return self.fail(&format!("{function}: {} value references but {} values", vrs.len(), out.len()));
         }
-        let store = T::store(&self.values);
+        // Both tables as local slices: their pointers stay in registers through the loop.
+        let (store, access): (&[T], &[Access]) = (T::store(&self.values), &self.access);
         for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            match self.access.get(*vr as usize) {
+            match access.get(*vr as usize) {
                 Some(a) if a.kind == T::KIND => *slot = convert(store[a.index as usize]),
                 // The table lookup only to explain the refusal.
                 _ => {
@@ -507,7 +511,6 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    /// Checks every value first, then stores all of them: a refused call changes nothing.
     /// Checks every value first, then stores all of them: a refused call changes nothing.
     /// Each value is converted from the caller's type first (C ints become booleans). No
     /// allocation: the value references are resolved again in the storing pass.
@@ -529,16 +532,18 @@ impl<M: Model> Instance<M> {
         };
         // Hot path: every value checked against its pre-resolved access (kind, phase, range,
         // finiteness) without touching the table; a refusal is explained by the full check.
+        // Both tables as local slices: their pointers stay in registers through the loops.
         let bit = phase_bit(phase);
+        let access: &[Access] = &self.access;
         let accepted = vrs.iter().zip(values).all(|(vr, value)| {
-            self.access
+            access
                 .get(*vr as usize)
                 .is_some_and(|a| a.kind == T::KIND && a.settable & bit != 0 && convert(*value).acceptable(a.min, a.max))
         });
         if accepted {
-            let store = T::store_mut(&mut self.values);
+            let store: &mut [T] = T::store_mut(&mut self.values);
             for (vr, value) in vrs.iter().zip(values) {
-                store[self.access[*vr as usize].index as usize] = convert(*value);
+                store[access[*vr as usize].index as usize] = convert(*value);
             }
             if phase != SetPhase::Simulation {
                 self.initial_values_stale = true;
@@ -680,7 +685,8 @@ impl<M: Model> Instance<M> {
                 return self.fail(&format!("fmi2DoStep: step to {end} goes past the stop time {stop}"));
             }
         }
-        if let Some(&slot) = self.real_input_slots.iter().find(|&&k| !self.values.real[k].is_finite()) {
+        let real: &[f64] = &self.values.real;
+        if let Some(&slot) = self.real_input_slots.iter().find(|&&k| !real[k].is_finite()) {
             return self.fail(&format!("fmi2DoStep: a Real input (slot {slot}) is not finite"));
         }
         let (Some(model), Some(model_state)) = (&self.model, &mut self.model_state) else {
