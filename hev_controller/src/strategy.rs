@@ -201,9 +201,11 @@ pub struct Strategy {
     pub classifier: Classifier,
     pub engine_speed: EngineSpeed,
     pub pedal_response: PedalResponse,
-    /// The lag factors of every step at the nominal step: the EM's and the EG's torque
-    /// estimates and the ICE power demand filter.
-    lags: [NominalLag; 3],
+    /// The lag factors of every step at the nominal step: the EM's torque estimate, the
+    /// EG's torque estimate and the ICE power demand filter.
+    em_torque_lag: NominalLag,
+    eg_torque_lag: NominalLag,
+    power_filter_lag: NominalLag,
 }
 
 /// Which operating strategy of the thesis runs: its initial rule-based layout (§3.2,
@@ -344,11 +346,9 @@ impl Strategy {
             classifier: Classifier::from_data(data),
             engine_speed: EngineSpeed::from_data(data),
             pedal_response: PedalResponse::from_data(data),
-            lags: [
-                NominalLag::new(data.traction_machine.torque_time_constant.value),
-                NominalLag::new(data.generator_machine.torque_time_constant.value),
-                NominalLag::new(s.power_demand_filter.value),
-            ],
+            em_torque_lag: NominalLag::new(data.traction_machine.torque_time_constant.value),
+            eg_torque_lag: NominalLag::new(data.generator_machine.torque_time_constant.value),
+            power_filter_lag: NominalLag::new(s.power_demand_filter.value),
         }
         // The layout's minimum off time and high-SOC map, set in one place.
         .with_driveability(false)
@@ -473,10 +473,10 @@ impl Strategy {
         let ice_torque_to_wheels = self.ice_and_eg_commands(st, &d, ice_state, &power, plan, &mut out);
         self.within_battery_window(st, &d, ice_state, ice_torque_to_wheels, &mut out);
         // Torque estimates (the machines' first-order lags).
-        st.em_torque_estimate +=
-            self.lags[0].factor(d.h, self.em.torque_time_constant.value) * (out.em_torque_dem - st.em_torque_estimate);
-        st.eg_torque_estimate +=
-            self.lags[1].factor(d.h, self.eg.torque_time_constant.value) * (out.eg_torque_dem - st.eg_torque_estimate);
+        st.em_torque_estimate += self.em_torque_lag.factor(d.h, self.em.torque_time_constant.value)
+            * (out.em_torque_dem - st.em_torque_estimate);
+        st.eg_torque_estimate += self.eg_torque_lag.factor(d.h, self.eg.torque_time_constant.value)
+            * (out.eg_torque_dem - st.eg_torque_estimate);
         out.mode = self.mode(st, &d, ice_state, &out);
         out.style = d.style;
         st.last = out;
@@ -621,7 +621,7 @@ impl Strategy {
             eta_eg = self.eg.efficiency.eval(self.ecvt.eg_ratio * w, t / self.ecvt.eg_ratio).max(0.5);
         }
         let p_mech = p_el_demand / eta_eg;
-        let k = self.lags[2].factor(h, self.power_filter);
+        let k = self.power_filter_lag.factor(h, self.power_filter);
         if !ice_state.running() {
             st.p_ice_filtered = self.ice_power_min;
         }

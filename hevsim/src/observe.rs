@@ -152,7 +152,8 @@ pub trait Observer {
 }
 
 /// The results rows as CSV: a header `time,<columns>` and one line per row, Reals in their
-/// shortest round-trip form (the text parses back to the same bits; [`push_real`]),
+/// shortest round-trip form (the text parses back to the same bits; Ryū's, and `{:?}`'s
+/// outside 10⁻⁴ ≤ |x| < 10¹⁶),
 /// Integers and Booleans as integers.
 pub struct CsvRecorder<W: Write> {
     out: W,
@@ -507,10 +508,7 @@ mod tests {
             let back: f64 = ours.parse().unwrap_or(f64::NAN);
             assert!(back.to_bits() == x.to_bits() || x.is_nan() && back.is_nan(), "{ours} for {x:?}");
             if ours != debug {
-                let (a, b) = (ours.as_bytes(), debug.as_bytes());
-                let n = a.len();
-                let last_apart = n == b.len() && a[..n - 1] == b[..n - 1] && a[n - 1].abs_diff(b[n - 1]) == 1;
-                assert!(last_apart, "{ours} for {debug}");
+                assert!(is_even_side_of_tie(x, &ours, &debug), "{ours} for {debug}");
             }
         }
         // The tie of the documentation: 10¹⁵ + 0.25 (exact) lies halfway between both.
@@ -519,5 +517,44 @@ mod tests {
             (written(tie), format!("{tie:?}")),
             ("1000000000000000.2".to_owned(), "1000000000000000.3".to_owned())
         );
+        // Ties by construction: n + 1/4 and n + 3/4 between 10^15 and 2^51 (a quarter is
+        // exact there, one decimal is the shortest form, and both neighbours are as near).
+        let mut ties = 0;
+        for _ in 0..10_000 {
+            let n = (1e15 + unit() * 1.2e15).floor();
+            for x in [n + 0.25, n + 0.75] {
+                let (ours, debug) = (written(x), format!("{x:?}"));
+                if ours != debug {
+                    assert!(is_even_side_of_tie(x, &ours, &debug), "{ours} for {debug}");
+                    ties += 1;
+                }
+            }
+        }
+        assert!(ties > 1000, "only {ties} of 20 000 constructed ties written apart from {{:?}}");
+    }
+
+    /// Whether `ours` and `debug` are the two shortest decimal forms of `x` at an exact
+    /// tie (`x` exactly halfway between them: same length and point, last digits one apart)
+    /// and `ours` takes the even last digit.
+    fn is_even_side_of_tie(x: f64, ours: &str, debug: &str) -> bool {
+        let (a, b) = (ours.as_bytes(), debug.as_bytes());
+        let n = a.len();
+        if n != b.len() || a[..n - 1] != b[..n - 1] || a[n - 1].abs_diff(b[n - 1]) != 1 || a[n - 1] % 2 != 0 {
+            return false;
+        }
+        // Both as integers D over 10^k; x = m·2^e exactly; the tie is 2·x·10^k = D_a + D_b.
+        let k = ours.find('.').map_or(0, |p| n - p - 1) as u32;
+        let digits = |s: &str| s.replace(['.', '-'], "").parse::<i128>().ok();
+        let (Some(da), Some(db)) = (digits(ours), digits(debug)) else { return false };
+        let bits = x.abs().to_bits();
+        let (exponent, fraction) = ((bits >> 52) as i32, (bits & ((1 << 52) - 1)) as i128);
+        let (m, e) = if exponent == 0 { (fraction, -1074) } else { (fraction | 1 << 52, exponent - 1075) };
+        let lhs = 2 * m * 10i128.pow(k);
+        let rhs = da + db;
+        if e >= 0 {
+            lhs.checked_mul(1i128 << e.min(126)) == Some(rhs)
+        } else {
+            -e < 120 && rhs.checked_mul(1i128 << -e) == Some(lhs)
+        }
     }
 }
