@@ -50,8 +50,8 @@ pub(crate) fn lag_factor(h: f64, tau: f64) -> f64 {
 }
 
 /// The communication step the factors of [`NominalLag`] are computed for [s]: the master's
-/// and the FMUs' default (SPEC §3).
-pub(crate) const NOMINAL_STEP: f64 = 1e-3;
+/// and the FMUs' default.
+pub(crate) const NOMINAL_STEP: f64 = hev_data::DEFAULT_STEP;
 
 /// [`lag_factor`] at [`NOMINAL_STEP`] for one time constant, computed once: the same
 /// factor bit for bit without an `exp` every step. Any other step, or a time constant

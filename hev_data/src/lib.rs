@@ -111,6 +111,12 @@ pub struct VehicleData {
     pub driveability: Driveability,
 }
 
+/// The default communication step of the FMUs and the master [s]: 1 ms (SPEC §10).
+/// The FMUs' default experiments, the master's configuration and the step for which the
+/// controller precomputes its lag factors use it (the plant's internal step is its own
+/// parameter, `h_internal`).
+pub const DEFAULT_STEP: f64 = 1e-3;
+
 /// File name of the default data set in `data/` and in each FMU's `resources/`.
 pub const DEFAULT_FILE_NAME: &str = "hev_default.toml";
 

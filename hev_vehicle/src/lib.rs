@@ -94,7 +94,7 @@ impl Model for VehiclePlant {
         author: "hev-fmu developers",
         license: "MIT OR Apache-2.0",
         variables: VARIABLES,
-        default_experiment: (0.0, 10.0, 1e-3),
+        default_experiment: (0.0, 10.0, hev_data::DEFAULT_STEP),
         resources: &[(hev_data::DEFAULT_FILE_NAME, "data/hev_default.toml")],
         documentation_html: DOCUMENTATION,
     };

@@ -125,7 +125,7 @@ impl Config {
             plant_fmu: fmu_dir.join("hev_vehicle.fmu"),
             hcu_fmu: fmu_dir.join("hev_hcu.fmu"),
             connections: connections::DEFAULT_CONNECTIONS.to_owned(),
-            step: 1e-3,
+            step: hev_data::DEFAULT_STEP,
             output_interval: 0.1,
             order: Order::Jacobi,
             settings,

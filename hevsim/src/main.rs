@@ -60,7 +60,7 @@ struct RunArgs {
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
     /// Communication step [s].
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = hev_data::DEFAULT_STEP)]
     step: f64,
     /// Interval of the rows of results.csv [s].
     #[arg(long, default_value_t = 0.1)]
@@ -215,7 +215,7 @@ struct StudyArgs {
     #[arg(long)]
     fmu_dir: Option<PathBuf>,
     /// Communication step [s].
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = hev_data::DEFAULT_STEP)]
     step: f64,
 }
 

@@ -103,7 +103,7 @@ pub struct Design {
 }
 
 /// The default communication step [s].
-pub const DEFAULT_STEP: f64 = 1e-3;
+pub use hev_data::DEFAULT_STEP;
 
 /// A TOML value as the text a setting gets: floats in Rust's shortest round-trip form.
 fn value_text(v: &toml::Value) -> Result<String, String> {
