@@ -282,6 +282,8 @@ pub struct SummaryAccumulator {
     plan: Option<PlanDeviation>,
     ice_was_on: bool,
     ice_stopped_at: f64,
+    /// Why a seat comfort metric is not computed (the weighting filter refused the step).
+    comfort_warnings: Vec<String>,
 }
 
 impl SummaryAccumulator {
@@ -298,9 +300,23 @@ impl SummaryAccumulator {
 impl Observer for SummaryAccumulator {
     fn start(&mut self, start: &RunStart) -> Result<(), String> {
         let soc = start.probes.soc;
+        self.comfort_warnings.clear();
+        // ISO 2631-1 weightings band-limited to 100 Hz need more than 200 samples per second:
+        // at a coarser communication step the metrics are left out, and the summary says why.
+        let mut seat = |weighting, axis: &str| match WeightedMetrics::new(weighting, 1.0 / start.step) {
+            Ok(metrics) => Some(metrics),
+            Err(e) => {
+                self.comfort_warnings.push(format!(
+                    "hevsim: seat comfort metrics ({axis}) not computed at a communication step of {} s: {e}",
+                    start.step
+                ));
+                None
+            }
+        };
+        let (seat_x, seat_z) = (seat(SEAT_X_WEIGHTING, "x, Wd"), seat(SEAT_Z_WEIGHTING, "z, Wk"));
         self.totals = Totals {
-            seat_x: WeightedMetrics::new(SEAT_X_WEIGHTING, 1.0 / start.step).ok(),
-            seat_z: WeightedMetrics::new(SEAT_Z_WEIGHTING, 1.0 / start.step).ok(),
+            seat_x,
+            seat_z,
             soc_initial: soc,
             soc_min: soc,
             soc_max: soc,
@@ -389,7 +405,7 @@ impl Observer for SummaryAccumulator {
         totals.fuel_mass = end.probes.fuel_mass;
         totals.distance = end.distance;
         totals.pcs_plan = self.plan;
-        totals.warnings = end.warnings.clone();
+        totals.warnings = self.comfort_warnings.iter().chain(&end.warnings).cloned().collect();
         Ok(())
     }
 }

@@ -305,7 +305,7 @@ impl Summary {
                 "seat a_wT x (Wd) / z (Wk)",
                 match (self.seat_x_wd, self.seat_z_wk) {
                     (Some(x), Some(z)) => format!("{:.4} / {:.4} m/s²", x.a_wT, z.a_wT),
-                    _ => "not computed (communication step above 5 ms)".to_owned(),
+                    _ => "not computed (communication step of 5 ms or more; see the warnings)".to_owned(),
                 },
             ),
             (

@@ -150,6 +150,50 @@ fn halving_the_internal_step_changes_the_wltc_fuel_by_less_than_half_a_percent()
     assert!(soc < 1e-3, "{soc}");
 }
 
+/// A run of `cycle` at communication step `step` with the plant's internal step `step` too.
+fn run_at_step(cycle: &str, step: f64, extra: &[Setting]) -> Totals {
+    let fmu = root().join("target").join("fmu");
+    let settings = [Setting { name: "plant.h_internal".into(), value: step.to_string() }]
+        .into_iter()
+        .chain(extra.iter().cloned())
+        .collect();
+    let config = Config { step, output_interval: 10.0, ..Config::new(&fmu, settings) };
+    let mut stimulus = CycleStimulus::from_file(&root().join("cycles").join(format!("{cycle}.csv"))).unwrap();
+    let stop = stimulus.duration();
+    let mut sim = CoSimulation::new(config, stop, stimulus.at(0.0)).unwrap();
+    sim.run(&mut stimulus, stop, &mut Vec::new(), &mut |_| {}).unwrap()
+}
+
+#[test]
+fn a_10_ms_step_keeps_the_soc_corrected_fuel_within_one_percent() {
+    // docs/master.md "Coarser steps for studies": both FMUs at 10 ms (the plant integrating
+    // at 10 ms too) run about six times faster. The rule-based ICE decisions then fall on
+    // other instants (US06 sporty: 33 starts instead of 28, uncorrected fuel -5 %), but the
+    // SOC-corrected fuel stays within 1 % (measured 0.05-0.35 %) and the vehicle follows the
+    // cycle: what a fuel study needs (not a comfort study: the seat filters need 200 Hz).
+    let strategy0 = [Setting { name: "hcu.strategy".into(), value: "0".into() }];
+    let cases: [(&str, &[Setting], Vec<Setting>); 3] =
+        [("wltc_3b", &[], style("0")), ("us06", &[], style("1")), ("udds", &strategy0, Vec::new())];
+    for (cycle, base, styled) in cases {
+        let extra: Vec<Setting> = base.iter().cloned().chain(styled).collect();
+        let (fine, coarse) = (run_at_step(cycle, 1e-3, &extra), run_at_step(cycle, 1e-2, &extra));
+        let (f, c) = (corrected(cycle, &fine), corrected(cycle, &coarse));
+        let rms = (coarse.speed_error_sq_integral / coarse.duration).sqrt();
+        println!(
+            "{cycle}: SOC-corrected {f:.4} (1 ms) vs {c:.4} l/100 km (10 ms), {:+.2} %; uncorrected {:+.2} %; SOC {:.4} vs {:.4}; starts {} vs {}; speed error rms {rms:.3} m/s",
+            100.0 * (c - f) / f,
+            100.0 * (coarse.fuel_mass - fine.fuel_mass) / fine.fuel_mass,
+            fine.soc_final,
+            coarse.soc_final,
+            fine.ice_starts,
+            coarse.ice_starts
+        );
+        assert!(((c - f) / f).abs() < 0.01, "{cycle}: {f} vs {c}");
+        assert!(rms < 0.1, "{cycle}: speed error rms {rms} m/s");
+        assert!(coarse.seat_z.is_none() && fine.seat_z.is_some(), "{cycle}: seat metrics need fs > 200 Hz");
+    }
+}
+
 /// SOC-corrected fuel [l/100 km] of a run (the summary's rule, `hevsim::summary`).
 fn corrected(cycle: &str, t: &Totals) -> f64 {
     let data = hev_data::VehicleData::default_data().unwrap();

@@ -171,6 +171,32 @@ fn style_under_strategy_0_is_a_warning() {
 }
 
 #[test]
+fn seat_metrics_left_out_at_a_coarse_step_say_why() {
+    // ISO 2631-1's Wd and Wk are band-limited to 100 Hz: at 5 ms (200 Hz) and above the
+    // filters refuse the rate, and summary.json, the report and the terminal say so.
+    let dir = scratch("coarse");
+    let out = dir.to_str().unwrap();
+    let r = hevsim(&["run", "--stop", "2", "--step", "0.005", "--out", out]);
+    assert!(r.ok, "{}", r.stderr);
+    let s = summary(&dir);
+    assert!(s["seat_x_wd"].is_null() && s["seat_z_wk"].is_null(), "{s}");
+    let warnings: Vec<&str> = s["warnings"].as_array().unwrap().iter().map(|w| w.as_str().unwrap()).collect();
+    for axis in ["x, Wd", "z, Wk"] {
+        let w = warnings.iter().find(|w| w.contains(&format!("seat comfort metrics ({axis}) not computed")));
+        assert!(w.is_some_and(|w| w.contains("0.005 s") && w.contains("200 Hz")), "{warnings:?}");
+    }
+    assert!(r.stderr.contains("warning: seat comfort metrics (z, Wk) not computed"), "{}", r.stderr);
+    assert!(r.stdout.contains("not computed (communication step of 5 ms or more; see the warnings)"), "{}", r.stdout);
+    // Just below the limit both are computed, without a warning.
+    let r = hevsim(&["run", "--stop", "2", "--step", "0.004", "--out", out]);
+    assert!(r.ok && !r.stderr.contains("warning"), "{}", r.stderr);
+    let s = summary(&dir);
+    assert!(s["seat_x_wd"]["a_wT"].is_f64() && s["seat_z_wk"]["a_wT"].is_f64(), "{s}");
+    assert!(s["warnings"].as_array().unwrap().is_empty(), "{s}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn fmu_warnings_reach_the_user_and_errors_quote_the_fmu() {
     // Item 4: one WLTC cannot use the battery from 0.9 down to 0.3 (all-electric ends near
     // 0.395): the HCU warns at initialisation.
