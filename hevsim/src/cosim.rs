@@ -191,7 +191,8 @@ pub struct Totals {
     /// With the PCS (HCU strategy 2): the planned SOC at the end of the run
     /// (`pcs_soc_plan`), and the largest |soc − pcs_soc_plan| with its time [s].
     pub pcs_plan: Option<PlanDeviation>,
-    /// The distinct warnings both FMUs logged, prefixed with the instance name.
+    /// The distinct warnings both FMUs logged, prefixed with the instance name, then the
+    /// summary's own (seat comfort metrics left out at a coarse step).
     pub warnings: Vec<String>,
 }
 

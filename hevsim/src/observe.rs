@@ -405,7 +405,7 @@ impl Observer for SummaryAccumulator {
         totals.fuel_mass = end.probes.fuel_mass;
         totals.distance = end.distance;
         totals.pcs_plan = self.plan;
-        totals.warnings = self.comfort_warnings.iter().chain(&end.warnings).cloned().collect();
+        totals.warnings = end.warnings.iter().chain(&self.comfort_warnings).cloned().collect();
         Ok(())
     }
 }
@@ -488,8 +488,36 @@ impl<A: Observer, B: Observer> Observer for (A, B) {
 
 #[cfg(test)]
 mod tests {
-    use super::push_real;
+    use super::{push_real, Observer, Probes, RunEnd, RunStart, SummaryAccumulator};
     use rand_chacha::rand_core::{RngCore, SeedableRng};
+
+    /// The seat metrics' warnings belong to one run: a coarse run gives one per axis after
+    /// the FMUs' warnings, the next run at 1 ms with the same accumulator none.
+    #[test]
+    fn comfort_warnings_are_per_run_and_follow_the_fmus() {
+        let mut summary = SummaryAccumulator::new();
+        let start =
+            |step| RunStart { columns: &[], step, probes: Probes::default(), bat_energy_nominal: None, pcs: false };
+        let end = RunEnd {
+            duration: 1.0,
+            steps: 100,
+            probes: Probes::default(),
+            distance: 0.0,
+            profile: Default::default(),
+            warnings: vec!["plant: an FMU's warning".to_owned()],
+        };
+        summary.start(&start(0.01)).unwrap();
+        summary.finish(&end).unwrap();
+        let warnings = &summary.totals.warnings;
+        assert_eq!(warnings.len(), 3, "{warnings:?}");
+        assert_eq!(warnings[0], "plant: an FMU's warning");
+        assert!(warnings[1].contains("(x, Wd) not computed") && warnings[2].contains("(z, Wk) not computed"));
+        assert!(summary.totals.seat_x.is_none() && summary.totals.seat_z.is_none());
+        summary.start(&start(0.001)).unwrap();
+        summary.finish(&RunEnd { warnings: Vec::new(), ..end }).unwrap();
+        assert!(summary.totals.warnings.is_empty(), "{:?}", summary.totals.warnings);
+        assert!(summary.totals.seat_x.is_some() && summary.totals.seat_z.is_some());
+    }
 
     fn written(x: f64) -> String {
         let mut line = Vec::new();

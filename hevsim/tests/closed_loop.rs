@@ -167,10 +167,10 @@ fn run_at_step(cycle: &str, step: f64, extra: &[Setting]) -> Totals {
 #[test]
 fn a_10_ms_step_keeps_the_soc_corrected_fuel_within_one_percent() {
     // docs/master.md "Coarser steps for studies": both FMUs at 10 ms (the plant integrating
-    // at 10 ms too) run about six times faster. The rule-based ICE decisions then fall on
+    // at 10 ms too) run 5-10 times faster. The rule-based ICE decisions then fall on
     // other instants (US06 sporty: 33 starts instead of 28, uncorrected fuel -5 %), but the
     // SOC-corrected fuel stays within 1 % (measured 0.05-0.35 %) and the vehicle follows the
-    // cycle: what a fuel study needs (not a comfort study: the seat filters need 200 Hz).
+    // cycle: what a fuel study needs (not a comfort study: the seat filters need > 200 Hz).
     let strategy0 = [Setting { name: "hcu.strategy".into(), value: "0".into() }];
     let cases: [(&str, &[Setting], Vec<Setting>); 3] =
         [("wltc_3b", &[], style("0")), ("us06", &[], style("1")), ("udds", &strategy0, Vec::new())];
@@ -178,6 +178,7 @@ fn a_10_ms_step_keeps_the_soc_corrected_fuel_within_one_percent() {
         let extra: Vec<Setting> = base.iter().cloned().chain(styled).collect();
         let (fine, coarse) = (run_at_step(cycle, 1e-3, &extra), run_at_step(cycle, 1e-2, &extra));
         let (f, c) = (corrected(cycle, &fine), corrected(cycle, &coarse));
+        let followed = summary_of(cycle, 1e-2, &coarse).cycle_followed;
         let rms = (coarse.speed_error_sq_integral / coarse.duration).sqrt();
         println!(
             "{cycle}: SOC-corrected {f:.4} (1 ms) vs {c:.4} l/100 km (10 ms), {:+.2} %; uncorrected {:+.2} %; SOC {:.4} vs {:.4}; starts {} vs {}; speed error rms {rms:.3} m/s",
@@ -189,20 +190,25 @@ fn a_10_ms_step_keeps_the_soc_corrected_fuel_within_one_percent() {
             coarse.ice_starts
         );
         assert!(((c - f) / f).abs() < 0.01, "{cycle}: {f} vs {c}");
-        assert!(rms < 0.1, "{cycle}: speed error rms {rms} m/s");
+        assert!(followed == Some(true) && rms < 0.1, "{cycle}: followed {followed:?}, speed error rms {rms} m/s");
         assert!(coarse.seat_z.is_none() && fine.seat_z.is_some(), "{cycle}: seat metrics need fs > 200 Hz");
     }
 }
 
-/// SOC-corrected fuel [l/100 km] of a run (the summary's rule, `hevsim::summary`).
-fn corrected(cycle: &str, t: &Totals) -> f64 {
+/// The summary of a run at communication step `step` (`hevsim::summary`).
+fn summary_of(cycle: &str, step: f64, t: &Totals) -> hevsim::summary::Summary {
     let data = hev_data::VehicleData::default_data().unwrap();
     let fuel = hevsim::summary::FuelData {
         battery_energy: data.battery_energy_nominal(),
         lower_heating_value: data.fuel.lower_heating_value.value,
         density: data.fuel.density.value,
     };
-    hevsim::summary::Summary::new(cycle, 0, "", 1e-3, t, fuel, 0.0).fuel_l_per_100km_soc_corrected
+    hevsim::summary::Summary::new(cycle, 0, "", step, t, fuel, 0.0)
+}
+
+/// SOC-corrected fuel [l/100 km] of a run (the summary's rule).
+fn corrected(cycle: &str, t: &Totals) -> f64 {
+    summary_of(cycle, 1e-3, t).fuel_l_per_100km_soc_corrected
 }
 
 /// One run of `cycle` (any `hev_cycle::Cycle`, e.g. a concatenation) with `extra` settings.

@@ -185,7 +185,9 @@ fn seat_metrics_left_out_at_a_coarse_step_say_why() {
         let w = warnings.iter().find(|w| w.contains(&format!("seat comfort metrics ({axis}) not computed")));
         assert!(w.is_some_and(|w| w.contains("0.005 s") && w.contains("200 Hz")), "{warnings:?}");
     }
-    assert!(r.stderr.contains("warning: seat comfort metrics (z, Wk) not computed"), "{}", r.stderr);
+    for axis in ["x, Wd", "z, Wk"] {
+        assert!(r.stderr.contains(&format!("warning: seat comfort metrics ({axis}) not computed")), "{}", r.stderr);
+    }
     assert!(r.stdout.contains("not computed (communication step of 5 ms or more; see the warnings)"), "{}", r.stdout);
     // Just below the limit both are computed, without a warning.
     let r = hevsim(&["run", "--stop", "2", "--step", "0.004", "--out", out]);
