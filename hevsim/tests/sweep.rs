@@ -340,3 +340,37 @@ fn run_with_a_data_entry_runs_both_fmus_on_the_changed_file() {
     assert!((ratio - 19.4 / 29.1).abs() < 0.02, "{ratio}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_shipped_10_ms_capacity_sweep_burns_less_fuel_with_a_bigger_battery() {
+    // data/designs/battery_capacity_10ms.toml, whole (2 x WLTC, 15 cases at the 10 ms step):
+    // from SOC 0.9 a bigger battery carries more energy, so every style burns less fuel
+    // (uncorrected) as the capacity grows; at every capacity the SOC-corrected fuel orders
+    // the styles eco < normal < sporty (docs/driveability.md); every case follows the cycle.
+    let dir = scratch("capacity");
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data/designs/battery_capacity_10ms.toml");
+    let (ok, _, err) = hevsim(&["sweep", file.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let rows = table(&dir);
+    assert_eq!(rows.len(), 15);
+    let number = |r: &BTreeMap<String, String>, k: &str| -> f64 { r[k].parse().unwrap() };
+    let at = |capacity: f64, style: &str| {
+        rows.iter().find(|r| number(r, "data.battery.capacity") == capacity && r["style"] == style).unwrap()
+    };
+    for r in &rows {
+        assert!(r["status"] == "ok" && r["cycle_followed"] == "true", "{r:?}");
+        assert_eq!(r["communication_step_s"], "0.01");
+    }
+    let capacities = [10.0, 15.0, 19.4, 25.0, 30.0];
+    for style in ["eco", "normal", "sporty"] {
+        let fuel: Vec<f64> = capacities.iter().map(|&c| number(at(c, style), "fuel_l_per_100km")).collect();
+        println!("{style}: fuel {fuel:.3?} l/100 km at {capacities:?} A.h");
+        assert!(fuel.windows(2).all(|w| w[1] < w[0]), "{style}: {fuel:?}");
+    }
+    for c in capacities {
+        let corrected: Vec<f64> =
+            ["eco", "normal", "sporty"].iter().map(|s| number(at(c, s), "fuel_l_per_100km_soc_corrected")).collect();
+        assert!(corrected[0] < corrected[1] && corrected[1] < corrected[2], "{c} A.h: {corrected:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
