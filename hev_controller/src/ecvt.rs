@@ -17,8 +17,6 @@ use hev_data::engine::EcvtLine;
 use hev_data::{ElectricMachine, Engine, VehicleData};
 use serde::{Deserialize, Serialize};
 
-#[cfg(test)]
-use crate::lag_factor;
 use crate::{finite_or, NominalLag};
 
 /// Parameters of the series-mode control.
@@ -242,7 +240,7 @@ mod tests {
         for k in 0..5000 {
             let c = e.step(&mut st, target, torque, w, h);
             // ICE: the map torque through a lag of T_d + T_l (like the estimate, plus a 10 % error).
-            t_ice += lag_factor(h, e.torque_time) * (1.1 * e.engine.map_torque(w, c.ice_pedal) - t_ice);
+            t_ice += e.torque_lag.factor(h, e.torque_time) * (1.1 * e.engine.map_torque(w, c.ice_pedal) - t_ice);
             w += h * (t_ice + c.eg_torque * e.eg_ratio) / e.inertia;
             if k > 4000 {
                 assert!((w - target).abs() < 2.0, "{k}: {w} vs {target}");

@@ -30,6 +30,8 @@ pub use ccu::IceState;
 pub use pedal_map::MapMode;
 pub use strategy::{Inputs, Mode, Outputs, Strategy, StrategyLayout, StrategyState};
 
+use hev_data::lag::Decay;
+
 /// `x` if finite, else `fallback`.
 pub(crate) fn finite_or(x: f64, fallback: f64) -> f64 {
     if x.is_finite() {
@@ -39,40 +41,25 @@ pub(crate) fn finite_or(x: f64, fallback: f64) -> f64 {
     }
 }
 
-/// Factor of an exact first-order lag update over `h` with time constant `tau`:
-/// y ← y + k·(u − y), k = 1 − e^(−h/τ) (1 for τ ≤ 0).
-pub(crate) fn lag_factor(h: f64, tau: f64) -> f64 {
-    if tau > 0.0 {
-        1.0 - (-h.max(0.0) / tau).exp()
-    } else {
-        1.0
-    }
-}
-
-/// The communication step the factors of [`NominalLag`] are computed for [s]: the master's
-/// and the FMUs' default.
-pub(crate) const NOMINAL_STEP: f64 = hev_data::DEFAULT_STEP;
-
-/// [`lag_factor`] at [`NOMINAL_STEP`] for one time constant, computed once: the same
-/// factor bit for bit without an `exp` every step. Any other step, or a time constant
-/// changed since, is computed as before.
+/// The factor of an exact first-order lag update over a step h with time constant τ,
+/// y ← y + k·(u − y), k = 1 − e^(−h/τ) (1 for τ ≤ 0), with e^(−h/τ) precomputed for the
+/// default communication step (`hev_data::DEFAULT_STEP`) by [`Decay`], as the plant's lags
+/// are: no `exp` every step; any other step, or a time constant changed since, computes it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct NominalLag {
-    tau: f64,
-    factor: f64,
-}
+pub(crate) struct NominalLag(Decay);
 
 impl NominalLag {
     pub(crate) fn new(tau: f64) -> Self {
-        Self { tau, factor: lag_factor(NOMINAL_STEP, tau) }
+        NominalLag(Decay::new(tau, hev_data::DEFAULT_STEP))
     }
 
-    /// [`lag_factor`]`(h, tau)`.
+    /// k for the step `h` and the owner's current time constant `tau`.
+    #[inline]
     pub(crate) fn factor(&self, h: f64, tau: f64) -> f64 {
-        if h.to_bits() == NOMINAL_STEP.to_bits() && tau.to_bits() == self.tau.to_bits() {
-            self.factor
+        if tau > 0.0 {
+            1.0 - self.0.over(tau, h.max(0.0))
         } else {
-            lag_factor(h, tau)
+            1.0
         }
     }
 }

@@ -18,6 +18,7 @@ pub mod driveability;
 pub mod driveline;
 pub mod driver;
 pub mod engine;
+pub mod lag;
 pub mod machine;
 pub mod overrides;
 pub mod pcs;

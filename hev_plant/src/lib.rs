@@ -4,7 +4,6 @@
 //! [`plant::Plant`].
 
 pub mod components;
-pub mod lag;
 pub mod outputs;
 pub mod plant;
 

@@ -53,7 +53,7 @@ use crate::components::ice::{EngineState, Ice};
 use crate::components::road_load::RoadLoad;
 use crate::components::summation_gear::SummationGear;
 use crate::components::tyre::Tyre;
-use crate::lag::Decay;
+use hev_data::lag::Decay;
 use hev_data::VehicleData;
 
 /// What the plant is told each communication step (SPEC §3 inputs).

@@ -153,8 +153,7 @@ pub trait Observer {
 
 /// The results rows as CSV: a header `time,<columns>` and one line per row, Reals in their
 /// shortest round-trip form (the text parses back to the same bits; Ryū's, and `{:?}`'s
-/// outside 10⁻⁴ ≤ |x| < 10¹⁶),
-/// Integers and Booleans as integers.
+/// outside 10⁻⁴ ≤ |x| < 10¹⁶), Integers and Booleans as integers.
 pub struct CsvRecorder<W: Write> {
     out: W,
     /// The line being written (reused).

@@ -27,8 +27,6 @@ fn run(cycle: &str, soc_init: f64) -> Totals {
 }
 
 fn run_with(cycle: &str, soc_init: f64, extra: &[Setting]) -> Totals {
-    let fmu = root().join("target").join("fmu");
-    assert!(fmu.join("hev_vehicle.fmu").is_file(), "run scripts/build-fmus first");
     let settings = vec![
         Setting { name: "hcu.strategy".into(), value: "0".into() },
         Setting { name: "soc_init".into(), value: soc_init.to_string() },
@@ -36,12 +34,8 @@ fn run_with(cycle: &str, soc_init: f64, extra: &[Setting]) -> Totals {
     .into_iter()
     .chain(extra.iter().cloned())
     .collect();
-    let config = Config { output_interval: 10.0, ..Config::new(&fmu, settings) };
-    let mut stimulus = CycleStimulus::from_file(&root().join("cycles").join(format!("{cycle}.csv"))).unwrap();
-    let stop = stimulus.duration();
-    let mut sim = CoSimulation::new(config, stop, stimulus.at(0.0)).unwrap();
-    let mut sink = Vec::new();
-    let t = sim.run(&mut stimulus, stop, &mut sink, &mut |_| {}).unwrap();
+    let stimulus = CycleStimulus::from_file(&root().join("cycles").join(format!("{cycle}.csv"))).unwrap();
+    let t = co_simulate(stimulus, hev_data::DEFAULT_STEP, settings);
     println!(
         "{cycle} from SOC {soc_init}: distance error {:+.3} %, speed error rms {:.3} max {:.3} m/s, fuel {:.3} kg, SOC {:.3} -> {:.3} [{:.3}, {:.3}], P {:.1}..{:.1} kW, I {:.0}..{:.0} A, ICE starts {} (quick {}), on {:.0} s",
         100.0 * (t.distance - t.distance_cycle) / t.distance_cycle,
@@ -152,13 +146,19 @@ fn halving_the_internal_step_changes_the_wltc_fuel_by_less_than_half_a_percent()
 
 /// A run of `cycle` at communication step `step` with the plant's internal step `step` too.
 fn run_at_step(cycle: &str, step: f64, extra: &[Setting]) -> Totals {
-    let fmu = root().join("target").join("fmu");
     let settings = [Setting { name: "plant.h_internal".into(), value: step.to_string() }]
         .into_iter()
         .chain(extra.iter().cloned())
         .collect();
+    let stimulus = CycleStimulus::from_file(&root().join("cycles").join(format!("{cycle}.csv"))).unwrap();
+    co_simulate(stimulus, step, settings)
+}
+
+/// `stimulus` to its end through both FMUs at communication step `step` with `settings`.
+fn co_simulate(mut stimulus: CycleStimulus, step: f64, settings: Vec<Setting>) -> Totals {
+    let fmu = root().join("target").join("fmu");
+    assert!(fmu.join("hev_vehicle.fmu").is_file(), "run scripts/build-fmus first");
     let config = Config { step, output_interval: 10.0, ..Config::new(&fmu, settings) };
-    let mut stimulus = CycleStimulus::from_file(&root().join("cycles").join(format!("{cycle}.csv"))).unwrap();
     let stop = stimulus.duration();
     let mut sim = CoSimulation::new(config, stop, stimulus.at(0.0)).unwrap();
     sim.run(&mut stimulus, stop, &mut Vec::new(), &mut |_| {}).unwrap()
@@ -213,17 +213,11 @@ fn corrected(cycle: &str, t: &Totals) -> f64 {
 
 /// One run of `cycle` (any `hev_cycle::Cycle`, e.g. a concatenation) with `extra` settings.
 fn run_cycle(cycle: &hev_cycle::Cycle, soc_init: f64, extra: &[Setting]) -> Totals {
-    let fmu = root().join("target").join("fmu");
-    assert!(fmu.join("hev_vehicle.fmu").is_file(), "run scripts/build-fmus first");
     let settings = vec![Setting { name: "soc_init".into(), value: soc_init.to_string() }]
         .into_iter()
         .chain(extra.iter().cloned())
         .collect();
-    let config = Config { output_interval: 10.0, ..Config::new(&fmu, settings) };
-    let mut stimulus = CycleStimulus::new(cycle.clone());
-    let stop = stimulus.duration();
-    let mut sim = CoSimulation::new(config, stop, stimulus.at(0.0)).unwrap();
-    sim.run(&mut stimulus, stop, &mut Vec::new(), &mut |_| {}).unwrap()
+    co_simulate(CycleStimulus::new(cycle.clone()), hev_data::DEFAULT_STEP, settings)
 }
 
 /// Fuel [l/100 km] without the SOC correction.

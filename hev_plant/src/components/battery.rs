@@ -45,7 +45,7 @@
 
 use hev_data::battery::PackMaps;
 
-use crate::lag::Decay;
+use hev_data::lag::Decay;
 use serde::{Deserialize, Serialize};
 
 /// Saturation of the current [A] against absurd inputs (far beyond any BMS limit).

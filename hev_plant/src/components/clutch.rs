@@ -11,7 +11,7 @@
 
 use hev_data::Driveline;
 
-use crate::lag::Decay;
+use hev_data::lag::Decay;
 use serde::{Deserialize, Serialize};
 
 /// Clutch parameters.

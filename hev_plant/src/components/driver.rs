@@ -11,7 +11,7 @@ use hev_data::Driver as DriverData;
 use serde::{Deserialize, Serialize};
 
 use super::road_load::RoadLoad;
-use crate::lag::Decay;
+use hev_data::lag::Decay;
 
 /// Driver parameters.
 #[derive(Clone, Debug, PartialEq)]

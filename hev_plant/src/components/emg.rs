@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 
 use hev_data::tables::Grid2;
 
-use crate::lag::Decay;
+use hev_data::lag::Decay;
 
 pub use hev_data::machine::SPEED_LIMIT_BAND;
 

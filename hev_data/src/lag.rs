@@ -1,8 +1,9 @@
 //! The decay factor e^(−h/τ) of a first-order lag with a constant time constant, integrated
-//! exactly over a step h (the actuator lags of §3.1: EM/EG torque (3.19), clutch force,
-//! brake torque, battery temperature). The plant steps with a fixed internal step, so the
-//! factor is computed once for that step and reused; any other step computes it afresh.
-//! Either way the value is `(-h / tau).exp()`, bit for bit.
+//! exactly over a step h: in the plant the actuator lags of §3.1 (EM/EG torque (3.19),
+//! clutch force, brake torque, battery temperature), in the controller its torque estimates
+//! and the ICE power filter. Both step with a fixed step, so the factor is computed once for
+//! that step and reused; any other step computes it afresh. Either way the value is
+//! `(-h / tau).exp()`, bit for bit.
 
 /// e^(−h/τ) for the time constant `tau`, precomputed for the step `h`.
 #[derive(Clone, Copy, Debug, PartialEq)]
