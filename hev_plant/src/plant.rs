@@ -28,13 +28,16 @@
 //!    Jacobian of the tyre forces, rolling torques and drag. This is A-stable, so no slip
 //!    regularisation has to be tuned to the step;
 //! 4. friction brakes act as a Coulomb element in a separate fractional step: they remove up
-//!    to h·T_B/Θ of wheel speed and hold a wheel at zero rather than reverse it;
+//!    to h·T_B/Θ of wheel speed and hold a wheel at zero rather than reverse it; the chassis
+//!    is given the torque they passed (all of T_B on a turning wheel, only the holding torque
+//!    on a wheel held at rest);
 //! 5. the ICE shaft advances with the clutch torque (slipping, explicit Euler; the ICE side is
 //!    not stiff), or rigidly with the wheels (locked: the ICE inertia and torque are added to
 //!    the front-wheel equation, reduced order (3.28)). Slip crossing zero with a locking
 //!    torque within the static capacity locks the clutch, conserving angular momentum;
-//! 6. the hub-pitch chassis advances with the new acceleration and tyre forces and gives the
-//!    wheel loads of the next step.
+//! 6. the hub-pitch chassis advances with the new acceleration, tyre forces and wheel
+//!    torques (drive through the one final drive, η_FD on the net torque of both paths,
+//!    (3.24)) and gives the wheel loads of the next step.
 //!
 //! Every energy flow is booked per step in [`EnergyAudit`] with the torques actually used
 //! and the mid-step speeds, so the audit closes to rounding if and only if no flow is
@@ -434,16 +437,18 @@ impl Plant {
         let drag_v = self.road.drag_area * self.road.air_density * s.v.abs();
         let climbing = self.road.climbing(grade);
 
-        // EM torque at the wheels, through gear and final drive with their efficiencies.
+        // EM torque at the final drive's input, through its gear mesh with its efficiency.
         let omega_out = i_fd * s.omega_front;
         let em_out = self.gear.transmitted(t_em, self.gear.ratio_em, omega_em);
-        let em_wheels = em_out * i_fd * self.final_drive.efficiency_factor(em_out, omega_out);
+        // The EM's own share at the wheels, for the torque that keeps the clutch locked (an
+        // estimate; the wheel torque itself is below, from both paths).
+        let em_wheels_alone = em_out * i_fd * self.final_drive.efficiency_factor(em_out, omega_out);
         // The ICE shaft's own torque: combustion + drag + EG.
         let t_ice_shaft = ice.torque + self.eg_ratio * t_eg;
         // Clutch: torque that keeps it locked, from the two sides' inertias and loads.
         let c = self.clutch_to_wheel;
         let pair = ClutchPair { theta_in: self.inertia_ice_shaft, theta_out: self.inertia_front / (c * c) };
-        let wheel_load_on_clutch = -(em_wheels - r * f_f - roll_f) / c;
+        let wheel_load_on_clutch = -(em_wheels_alone - r * f_f - roll_f) / c;
         let slip_cl = s.omega_ice - c * s.omega_front;
         let transmitted =
             clutch::transmitted_torque(&self.clutch, &mut s.clutch, &pair, t_ice_shaft, wheel_load_on_clutch, slip_cl);
@@ -454,7 +459,13 @@ impl Plant {
         let ice_path_in = if locked { t_ice_shaft } else { t_clutch };
         let omega_ice_path = c * s.omega_front;
         let ice_path_out = self.gear.transmitted(ice_path_in, self.gear.ratio_ice, omega_ice_path);
-        let ice_path_wheels = ice_path_out * i_fd * self.final_drive.efficiency_factor(ice_path_out, omega_out);
+        // One final drive carries both paths: η_FD of (3.24)/(3.26) applies to the net input
+        // torque, so that an EM charging from a locked ICE loses η_FD only on the power that
+        // reaches the wheels, not on both gross flows. (Each path with its own sign is the
+        // same bits whenever the two paths agree in sign or one of them is zero.)
+        let fd_factor = self.final_drive.efficiency_factor(em_out + ice_path_out, omega_out);
+        let em_wheels = em_out * i_fd * fd_factor;
+        let ice_path_wheels = ice_path_out * i_fd * fd_factor;
         let j_f = if locked { self.inertia_front + self.inertia_ice_shaft * c * c } else { self.inertia_front };
         let j_r = self.inertia_rear;
         let m = self.road.mass;
@@ -500,8 +511,22 @@ impl Plant {
                 omega - dw * omega.signum()
             }
         };
+        let (w_f_unbraked, w_r_unbraked) = (s.omega_front, s.omega_rear);
         s.omega_front = coulomb(s.omega_front, brake_f, j_f);
         s.omega_rear = coulomb(s.omega_rear, brake_r, j_r);
+        // The torque each brake passed to its wheel (and reacted on the body, (3.54)): its
+        // whole torque against the turning wheel, or, where it held the wheel at rest, only
+        // the torque that held it (a car held at a standstill on the level is not pitched
+        // by its brake torque).
+        let applied = |torque: f64, turning_at_start: f64, unbraked: f64, braked: f64, inertia: f64| {
+            if braked == 0.0 {
+                -inertia * unbraked / h
+            } else {
+                -torque * turning_at_start.signum()
+            }
+        };
+        let brake_torque_front = applied(brake_f, w_f0, w_f_unbraked, s.omega_front, j_f);
+        let brake_torque_rear = applied(brake_r, w_r0, w_r_unbraked, s.omega_rear, j_r);
         let ke_after = 0.5 * (j_f * s.omega_front * s.omega_front + j_r * s.omega_rear * s.omega_rear);
 
         // 5. ICE shaft and clutch.
@@ -537,8 +562,8 @@ impl Plant {
                 grade,
                 force_front: f_f_eff,
                 force_rear: f_r_eff,
-                torque_front: em_wheels + ice_path_wheels - brake_f * w_f0.signum(),
-                torque_rear: -brake_r * w_r0.signum(),
+                torque_front: em_wheels + ice_path_wheels + brake_torque_front,
+                torque_rear: brake_torque_rear,
             },
             h,
         );

@@ -209,3 +209,82 @@ fn halving_the_internal_step_changes_distance_and_energies_by_less_than_half_a_p
         assert!(x < 0.005, "{name}: {x}");
     }
 }
+
+#[test]
+fn a_car_held_on_its_brakes_at_rest_is_not_pitched_by_them() {
+    // At rest on the level the friction brakes transmit only the torque that holds the
+    // wheels (none without a drive torque), so the hub-pitch model (3.54) sees no wheel
+    // torque. Passing the whole holding torque (1800 N·m) pitched the body ≈ 3.6 mrad nose
+    // down, as in a 1.8 m/s² stop, for as long as the car stood.
+    let p = plant(1e-3);
+    let mut s = p.initial_state(0.9, 0.0, 0.0);
+    run(&p, &mut s, 3.0, 1e-3, |_, _| PlantInputs { brake_torque_dem: 1800.0, ..rest() });
+    println!("held on 1800 N·m: pitch {:.3e} rad, v {:.3e} m/s", s.chassis.pitch, s.v);
+    assert!(s.chassis.pitch.abs() < 1e-5, "pitch {} rad at rest", s.chassis.pitch);
+    // The EM creeping against the brakes: drive and brake torque meet in the same wheels.
+    run(&p, &mut s, 3.0, 1e-3, |_, _| PlantInputs { brake_torque_dem: 1800.0, em_torque_dem: 40.0, ..rest() });
+    println!(
+        "held against 40 N·m of EM torque: pitch {:.3e} rad, v {:.3e} m/s, moved {:.3e} m",
+        s.chassis.pitch, s.v, s.distance
+    );
+    assert!(s.chassis.pitch.abs() < 1e-5, "pitch {} rad at rest", s.chassis.pitch);
+    // Rolling, the whole brake torque still reaches the body: nose down while braking.
+    let v0 = 20.0;
+    let mut s = p.initial_state(0.9, v0, v0);
+    let mut pitch_max: f64 = 0.0;
+    run(&p, &mut s, 1.5, 1e-3, |_, s| {
+        pitch_max = pitch_max.max(s.chassis.pitch);
+        PlantInputs { brake_torque_dem: 1800.0, ..rest() }
+    });
+    println!("braking 1800 N·m from {v0} m/s: v {:.2} m/s after 1.5 s, largest pitch {pitch_max:.3e} rad", s.v);
+    assert!(s.v > 0.0 && s.v < v0 - 1.0, "still rolling, slower: {}", s.v);
+    assert!(pitch_max > 1e-3, "nose down while braking: {pitch_max}");
+}
+
+#[test]
+fn the_final_drive_loses_its_efficiency_on_the_net_torque_of_both_paths() {
+    // Parallel drive with the clutch locked and the EM taking back at the final drive what
+    // the ICE puts in: one final drive (3.24) carries the net torque, about zero, so it
+    // loses about nothing. With η_FD on each path's gross flow it lost
+    // (1 − η_FD)·P_ICE + (1/η_FD − 1)·P_EM ≈ 2 (1 − η_FD) P_ICE.
+    let p = plant(1e-3);
+    let v0 = 25.0;
+    let mut s = p.initial_state(0.6, v0, v0);
+    let c = p.clutch_to_wheel;
+    s.omega_ice = 0.95 * c * s.omega_front;
+    let ratio = p.gear.ratio_ice / p.gear.ratio_em;
+    let control = |t: f64, s: &PlantState| {
+        // The EM's torque against the ICE's (last step's) torque at the gear output.
+        let em = if s.clutch.locked { -s.last.t_ice * ratio } else { 0.0 };
+        PlantInputs {
+            ice_on: true,
+            ice_pedal: 0.5,
+            clutch_cmd: if t > 0.2 { 1.0 } else { 0.0 },
+            em_torque_dem: em,
+            ..rest()
+        }
+    };
+    let mut t_now = 0.0;
+    run(&p, &mut s, 2.0, 1e-3, |t, s| {
+        t_now = t;
+        control(t, s)
+    });
+    assert!(s.clutch.locked, "the clutch locks");
+    let (loss0, fuel0) = (s.audit.final_drive_loss, s.audit.fuel);
+    let mut ice_work = 0.0;
+    run(&p, &mut s, 1.0, 1e-3, |t, s| {
+        ice_work += s.last.t_ice * s.omega_ice * 1e-3;
+        control(t + t_now, s)
+    });
+    let loss = s.audit.final_drive_loss - loss0;
+    let per_path = 2.0 * (1.0 - p.final_drive.efficiency) * ice_work;
+    println!(
+        "ICE work {:.1} kJ (fuel {:.1} kJ), final drive loss {:.3} kJ; on both gross flows ≈ {:.3} kJ",
+        ice_work / 1e3,
+        (s.audit.fuel - fuel0) / 1e3,
+        loss / 1e3,
+        per_path / 1e3
+    );
+    assert!(ice_work > 10e3, "the ICE drives: {ice_work} J");
+    assert!(loss.abs() < 0.25 * per_path, "final drive loss {loss} J, per path it would be {per_path} J");
+}

@@ -168,8 +168,8 @@ fn co_simulate(mut stimulus: CycleStimulus, step: f64, settings: Vec<Setting>) -
 fn a_10_ms_step_keeps_the_soc_corrected_fuel_within_one_percent() {
     // docs/master.md "Coarser steps for studies": both FMUs at 10 ms (the plant integrating
     // at 10 ms too) run 5-10 times faster. The rule-based ICE decisions then fall on
-    // other instants (US06 sporty: 33 starts instead of 28, uncorrected fuel -5 %), but the
-    // SOC-corrected fuel stays within 1 % (measured 0.05-0.35 %) and the vehicle follows the
+    // other instants (US06 sporty: 33 starts instead of 28, uncorrected fuel -4 %), but the
+    // SOC-corrected fuel stays within 1 % (measured 0.05-0.7 %) and the vehicle follows the
     // cycle: what a fuel study needs (not a comfort study: the seat filters need > 200 Hz).
     let strategy0 = [Setting { name: "hcu.strategy".into(), value: "0".into() }];
     let cases: [(&str, &[Setting], Vec<Setting>); 3] =
@@ -301,4 +301,54 @@ fn thesis_fuel_relations_through_the_fmus_from_soc_0_9() {
             assert!(runs[0].soc_final >= 0.85, "{name}: the initial layout ends at {}", runs[0].soc_final);
         }
     }
+}
+
+#[test]
+fn a_steady_motorway_cruise_after_a_hard_acceleration_runs_the_ice_on_the_clutch() {
+    // A trip a user brings (not in cycles/): 0 -> 95 km/h in 27 s, 300 s at 95 km/h, stop.
+    // The initial layout's free engine runs fast in the acceleration (≈ 650 rad/s); at
+    // 95 km/h the mode map asks for parallel, and the ICE has to come down to the clutch
+    // speed (≈ 250 rad/s) with the EG held back by an almost full battery. It used to keep
+    // the line's torque at the clutch speed (full pedal at its own speed), so that it stayed
+    // at the speed limiter, in series, for the whole cruise: 20.6 l/100 km. It now gives way
+    // as it does in series mode, synchronises and locks the clutch.
+    let v = 95.0 / 3.6;
+    let time = vec![0.0, 27.0, 327.0, 345.0, 350.0];
+    let speed = vec![0.0, v, v, 0.0, 0.0];
+    let n = time.len();
+    let cycle = hev_cycle::Cycle::new("cruise_95", time, speed, vec![0.0; n], vec![v + 1.4; n]).unwrap();
+    let fmu = root().join("target").join("fmu");
+    let config = Config { output_interval: 0.1, ..Config::new(&fmu, Vec::new()) };
+    let mut stimulus = CycleStimulus::new(cycle);
+    let stop = stimulus.duration();
+    let mut sim = CoSimulation::new(config, stop, stimulus.at(0.0)).unwrap();
+    let mut csv = Vec::new();
+    let totals = sim.run(&mut stimulus, stop, &mut csv, &mut |_| {}).unwrap();
+    let text = String::from_utf8(csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (c_t, c_w, c_locked) = (col("time"), col("w_ice"), col("clutch_locked"));
+    let (mut fast, mut locked, mut cruise) = (0.0, 0.0, 0.0);
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let t: f64 = f[c_t].parse().unwrap();
+        if (40.0..327.0).contains(&t) {
+            cruise += 0.1;
+            if f[c_w].parse::<f64>().unwrap() > 450.0 {
+                fast += 0.1;
+            }
+            if f[c_locked] == "1" || f[c_locked] == "true" {
+                locked += 0.1;
+            }
+        }
+    }
+    let fuel = summary_of("cruise_95", 1e-3, &totals).fuel_l_per_100km;
+    println!(
+        "cruise 95 km/h: ICE above 450 rad/s {fast:.1} s, clutch locked {locked:.1} s of {cruise:.1} s; {fuel:.2} l/100 km, SOC {:.4}",
+        totals.soc_final
+    );
+    assert!(fast < 5.0, "the ICE stays fast in the cruise for {fast} s");
+    assert!(locked > 0.9 * cruise, "parallel for {locked} s of {cruise} s");
+    assert!(fuel < 8.0, "{fuel} l/100 km");
 }
