@@ -476,7 +476,9 @@ impl<M: Model> Instance<M> {
         }
         if self.phase == Phase::InitializationMode {
             if let Err(e) = self.refresh_initial_values() {
-                return Err(self.fail(&format!("{function}: {e}")));
+                // The getter is where the model first meets the parameters set: say so, so that
+                // the error is not read as one of the getter's own arguments.
+                return Err(self.fail(&format!("{function}: the initial values cannot be computed: {e}")));
             }
         }
         Ok(())

@@ -18,6 +18,13 @@ pub enum ComfortError {
     /// The resampling rate is not a positive finite number.
     #[error("rate must be a positive number of Hz, got {0}")]
     ResampleRate(f64),
+    /// A file sampled too coarsely for weighted vibration metrics.
+    #[error(
+        "sampled at {file_hz:.3} Hz (mean): weighted vibration metrics need a file sampled at {min_hz} Hz or \
+         more, since a coarser file has lost (and folded back) what the weightings weigh; write it finer \
+         (hevsim run --output-interval 0.01 or less; summary.json has the metrics at the full rate)"
+    )]
+    FileRateTooLow { file_hz: f64, min_hz: f64 },
     /// The tip-in traces (time, acceleration, pedal) differ in length.
     #[error("traces differ in length: t {t}, accel {accel}, pedal {pedal}")]
     TraceLengths { t: usize, accel: usize, pedal: usize },

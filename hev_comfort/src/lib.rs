@@ -89,6 +89,13 @@ pub fn report_from_samples(
     })
 }
 
+/// The coarsest mean sampling rate of a file [`comfort_report`] accepts [Hz]: a file written at
+/// 100 Hz from a 1 kHz simulation keeps the seat accelerations' content up to 50 Hz (interpolated
+/// to the filter rate it loses about 2 % of an 8 Hz a_wT, docs/comfort.md); the master's default
+/// `results.csv` at 10 Hz keeps only point samples every 0.1 s, whose weighted peaks were off by
+/// a factor 2.6 against the full-rate metrics of the same WLTC run.
+pub const MIN_FILE_RATE_HZ: f64 = 100.0;
+
 /// Read column `column` of the CSV at `path` (first column time in s), resample it to `rate_hz`
 /// (default [`DEFAULT_RATE_HZ`]) if its time step differs, apply `weighting` and compute the
 /// metrics.
@@ -100,6 +107,11 @@ pub fn comfort_report(
 ) -> Result<Report, ComfortError> {
     let rate = rate_hz.unwrap_or(DEFAULT_RATE_HZ);
     let ts = csv::read_column(path, column)?;
+    let in_file = |e| ComfortError::InFile { path: path.display().to_string(), error: Box::new(e) };
+    let file_hz = (ts.t.len() - 1) as f64 / (ts.t[ts.t.len() - 1] - ts.t[0]);
+    if file_hz < MIN_FILE_RATE_HZ * (1.0 - csv::UNIFORM_TOLERANCE) {
+        return Err(in_file(ComfortError::FileRateTooLow { file_hz, min_hz: MIN_FILE_RATE_HZ }));
+    }
     let x = csv::resample(&ts, rate)
         .map_err(|e| ComfortError::InFile { path: path.display().to_string(), error: Box::new(e) })?;
     report_from_samples(&x, column, weighting, rate)

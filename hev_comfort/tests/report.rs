@@ -88,6 +88,10 @@ fn report_of_a_sine_file() {
     let att = r100.a_wt / r.a_wt - 1.0;
     println!("100 Hz file, linear interpolation: a_wT {:+.2} %", 100.0 * att);
     assert!(att < 0.0 && att > -0.03, "{att}");
+    // At 10 Hz (the master's default results.csv) the file is refused, with the way out.
+    let p10 = tmp("sine10.csv", &sine_csv(0.1));
+    let e = comfort_report(&p10, "a_seat_x", Weighting::Wk, None).unwrap_err().to_string();
+    assert!(e.contains("sine10.csv: sampled at 10.000 Hz") && e.contains("--output-interval 0.01"), "{e}");
     // A constant offset (gravity in z) does not change the metrics: the filter starts primed.
     let mut text = String::from("time,a_z\n");
     for i in 0..=40_000 {

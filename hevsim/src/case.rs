@@ -167,7 +167,7 @@ fn last_value<'a>(settings: &'a [Setting], parameter: &str) -> Option<&'a str> {
 
 /// The style label of a summary from the settings: `auto` unless the style is fixed, then
 /// `eco` / `normal` / `sporty` for 0 / 0.5 / 1, else the number.
-fn style_label(settings: &[Setting]) -> String {
+pub fn style_label(settings: &[Setting]) -> String {
     if last_value(settings, "style_mode") != Some("1") {
         return "auto".to_owned();
     }

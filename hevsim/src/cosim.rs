@@ -306,6 +306,29 @@ impl Inbox {
     }
 }
 
+/// The number of communication steps of `h` from 0 to `stop`: an error unless both are
+/// positive and finite and `h` divides `stop` (to 1e-9 of a step), since the last step would
+/// otherwise end past the stop time (which the FMUs refuse) or short of it.
+pub fn steps_to(stop: f64, h: f64) -> Result<u64, String> {
+    if !(h.is_finite() && h > 0.0) {
+        return Err(format!("communication step {h} s: must be a positive time"));
+    }
+    if !(stop.is_finite() && stop > 0.0) {
+        return Err(format!("stop time {stop} s: must be a positive time"));
+    }
+    let steps = stop / h;
+    let n = steps.round();
+    if (steps - n).abs() > 1e-9 * steps.max(1.0) || n < 1.0 {
+        return Err(format!(
+            "a communication step of {h} s does not divide the stop time {stop} s ({steps:.3} steps): \
+             choose a step that does (the default {} s does for a stop time in whole milliseconds) \
+             or a stop time that is a whole number of steps",
+            hev_data::DEFAULT_STEP
+        ));
+    }
+    Ok(n as u64)
+}
+
 /// `n` values followed by at least 128 bytes of unused capacity: the buffers of a transfer
 /// are allocated one after the other, so that the values of two of them (a source half and
 /// a destination half, written by two threads, [`crate::concurrent`]) never share a cache
@@ -696,6 +719,10 @@ impl CoSimulation {
     /// values exchanged in initialisation mode (twice, so each side sees the other's
     /// initial outputs computed from its own inputs).
     pub fn new(config: Config, stop_time: f64, first: Drive) -> Result<Self, String> {
+        steps_to(stop_time, config.step)?;
+        if !(config.output_interval.is_finite() && config.output_interval > 0.0) {
+            return Err(format!("output interval {} s: must be a positive time", config.output_interval));
+        }
         let plant_dir = UnpackedFmu::open(&config.plant_fmu)?;
         let hcu_dir = UnpackedFmu::open(&config.hcu_fmu)?;
         let plant_md = plant_dir.description.clone();
@@ -711,6 +738,25 @@ impl CoSimulation {
                 _ if hcu_md.variable(&s.name).is_some() => (Side::Hcu, s.name.as_str()),
                 _ => return Err(format!("--set {}: neither FMU has a variable of that name", s.name)),
             };
+            // An input the master writes every communication step would silently lose the
+            // value: the connected inputs and the cycle's (v_cycle, grade, v_limit).
+            let stimulus = match target {
+                Side::Plant => matches!(name, "v_cycle" | "grade"),
+                Side::Hcu => name == "v_limit",
+            };
+            if let Some(from) = links.iter().find(|l| l.to == target && l.input == name).map(|l| l.output.as_str()) {
+                return Err(format!(
+                    "--set {}: an input the master sets every step from the other FMU's output '{from}' \
+                     (data/connections.txt); set what drives it instead",
+                    s.name
+                ));
+            }
+            if stimulus {
+                return Err(format!(
+                    "--set {}: an input the master sets every step from the drive cycle; change the cycle file instead",
+                    s.name
+                ));
+            }
             match target {
                 Side::Plant => apply(&mut plant, &plant_md, name, &s.value)?,
                 Side::Hcu => apply(&mut hcu, &hcu_md, name, &s.value)?,
@@ -828,7 +874,7 @@ impl CoSimulation {
         progress: &mut dyn FnMut(f64),
     ) -> Result<RunEnd, String> {
         let h = self.config.step;
-        let n = (stop / h).round() as u64;
+        let n = steps_to(stop, h)?;
         let every = ((self.config.output_interval / h).round() as u64).max(1);
         let rows = observer.wants_rows();
         // The outputs after initialisation: the first step's inputs and the initial probes.

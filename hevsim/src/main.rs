@@ -35,7 +35,7 @@ enum StepOrder {
 
 #[derive(clap::Args, Clone, Debug)]
 struct RunArgs {
-    /// Drive cycle CSV (time_s,speed_mps,grade_rad,speed_limit_mps); default cycles/wltc_3b.csv.
+    /// Drive cycle CSV (time_s,speed_mps,grade_rad,speed_limit_mps); default the project's cycles/wltc_3b.csv.
     #[arg(long)]
     cycle: Option<PathBuf>,
     /// Open-loop manoeuvre instead of a cycle: full-load, load-80, load-50, pedal-kick.
@@ -56,14 +56,16 @@ struct RunArgs {
     /// or plant.NAME / hcu.NAME (e.g. bat_capacity=29.1, hcu.pcs_soc_grid=256);
     /// data.SECTION.KEY=VALUE changes a data-file entry (its own unit and range check) for both
     /// FMUs. `hevsim params` lists the names. Repeatable. param_file=FILE is --data FILE (both
-    /// FMUs); a run whose two FMUs would read different data files is refused.
+    /// FMUs); a run whose two FMUs would read different data files is refused, and so are
+    /// hcu.strategy (use --strategy) and the inputs the master writes every step (from the
+    /// cycle or the other FMU).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
     /// Communication step [s].
-    #[arg(long, default_value_t = hev_data::DEFAULT_STEP)]
+    #[arg(long, default_value_t = hev_data::DEFAULT_STEP, allow_negative_numbers = true)]
     step: f64,
     /// Interval of the rows of results.csv [s].
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     output_interval: f64,
     /// Order of the FMU steps.
     #[arg(long, value_enum, default_value_t = StepOrder::Jacobi)]
@@ -74,12 +76,12 @@ struct RunArgs {
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=2))]
     threads: Option<u8>,
     /// Stop earlier than the end of the cycle [s].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     stop: Option<f64>,
     /// Output folder for results.csv and summary.json; default out/<cycle or manoeuvre>.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Folder with hev_vehicle.fmu and hev_hcu.fmu; default target/fmu next to this program.
+    /// Folder with hev_vehicle.fmu and hev_hcu.fmu; default $HEVSIM_FMU_DIR, else ../fmu beside this program's folder (target/fmu for target/release/hevsim), else the project's target/fmu (with a warning).
     #[arg(long)]
     fmu_dir: Option<PathBuf>,
     /// Connection list; default data/connections.txt (built in).
@@ -134,7 +136,7 @@ enum Command {
 
 #[derive(clap::Args, Clone, Debug)]
 struct PcsArgs {
-    /// Drive cycle CSV; default cycles/wltc_3b.csv.
+    /// Drive cycle CSV; default the project's cycles/wltc_3b.csv.
     #[arg(long)]
     cycle: Option<PathBuf>,
     /// SOC grid points (default [pcs].soc_grid of the data file).
@@ -208,10 +210,10 @@ struct StudyArgs {
     /// Parallel runs; default the number of cores.
     #[arg(long)]
     jobs: Option<usize>,
-    /// WLTC class 3b cycle file; default cycles/wltc_3b.csv.
+    /// WLTC class 3b cycle file; default the project's cycles/wltc_3b.csv.
     #[arg(long)]
     cycle: Option<PathBuf>,
-    /// Folder with hev_vehicle.fmu and hev_hcu.fmu; default target/fmu next to this program.
+    /// Folder with hev_vehicle.fmu and hev_hcu.fmu; default $HEVSIM_FMU_DIR, else ../fmu beside this program's folder (target/fmu for target/release/hevsim), else the project's target/fmu (with a warning).
     #[arg(long)]
     fmu_dir: Option<PathBuf>,
     /// Communication step [s].
@@ -238,7 +240,7 @@ struct SweepArgs {
     /// Write each case's trace (every trace_interval of the design) to DIR/traces/.
     #[arg(long)]
     traces: bool,
-    /// Folder with hev_vehicle.fmu and hev_hcu.fmu; default target/fmu next to this program.
+    /// Folder with hev_vehicle.fmu and hev_hcu.fmu; default $HEVSIM_FMU_DIR, else ../fmu beside this program's folder (target/fmu for target/release/hevsim), else the project's target/fmu (with a warning).
     #[arg(long)]
     fmu_dir: Option<PathBuf>,
 }
@@ -257,7 +259,7 @@ struct MergeArgs {
 struct ParamsArgs {
     /// Only names containing this text.
     filter: Option<String>,
-    /// Folder with hev_vehicle.fmu and hev_hcu.fmu; default target/fmu next to this program.
+    /// Folder with hev_vehicle.fmu and hev_hcu.fmu; default $HEVSIM_FMU_DIR, else ../fmu beside this program's folder (target/fmu for target/release/hevsim), else the project's target/fmu (with a warning).
     #[arg(long)]
     fmu_dir: Option<PathBuf>,
 }
@@ -302,10 +304,12 @@ fn params(args: &ParamsArgs) -> Result<(), String> {
     let fmus = hevsim::case::Fmus::open(&args.fmu_dir.clone().unwrap_or_else(default_fmu_dir))?;
     let keep = |name: &str| args.filter.as_deref().map_or(true, |f| name.contains(f));
     println!("{:<44} {:>14} {:<8} {:<22} meaning", "name", "default", "unit", "range");
+    let mut shown = 0;
     for (prefix, md) in [("plant", &fmus.plant.description), ("hcu", &fmus.hcu.description)] {
         for v in md.variables.iter().filter(|v| v.causality == "parameter" || v.causality == "input") {
             let name = format!("{prefix}.{}", v.name);
             if keep(&name) {
+                shown += 1;
                 let range = match (&v.min, &v.max) {
                     (None, None) => String::new(),
                     (lo, hi) => format!("[{}, {}]", lo.as_deref().unwrap_or(""), hi.as_deref().unwrap_or("")),
@@ -323,6 +327,7 @@ fn params(args: &ParamsArgs) -> Result<(), String> {
     }
     let entries = hev_data::overrides::entries(hev_data::DEFAULT_TOML, hev_data::DEFAULT_FILE_NAME).map_err(|e| e.0)?;
     for e in entries.iter().filter(|e| keep(&format!("data.{}", e.key))) {
+        shown += 1;
         let range = e.range.map_or(String::new(), |(lo, hi)| format!("[{lo}, {hi}]"));
         println!(
             "{:<44} {:>14} {:<8} {range:<22} {} (source: {})",
@@ -333,7 +338,10 @@ fn params(args: &ParamsArgs) -> Result<(), String> {
             e.source
         );
     }
-    Ok(())
+    match (shown, &args.filter) {
+        (0, Some(f)) => Err(format!("no settable name contains '{f}' (hevsim params without a filter lists all)")),
+        _ => Ok(()),
+    }
 }
 
 /// `hevsim study`: every run of the result chapter, figures and the report.
@@ -415,7 +423,12 @@ fn default_fmu_dir() -> PathBuf {
     let next_to_exe = std::env::current_exe().ok().and_then(|e| e.parent().map(|p| p.join("..").join("fmu")));
     match next_to_exe {
         Some(dir) if dir.join("hev_vehicle.fmu").is_file() => dir,
-        _ => project_root().join("target").join("fmu"),
+        _ => {
+            // A copied program would otherwise run whatever the build tree holds, silently.
+            let dir = project_root().join("target").join("fmu");
+            print_warning(&format!("no FMUs beside this program: using {} (pass --fmu-dir to choose)", dir.display()));
+            dir
+        }
     }
 }
 
@@ -424,6 +437,14 @@ fn default_fmu_dir() -> PathBuf {
 /// `pcs_cycle_file` is set explicitly). `param_file` without a prefix and `--data` set both
 /// FMUs' `param_file`; a run whose FMUs would read different data files is refused.
 fn settings(args: &RunArgs, cycle: Option<&std::path::Path>) -> Result<(Vec<Setting>, Option<PathBuf>), String> {
+    // --strategy decides hcu.strategy, the PCS's cycle and what the summary reports: a --set
+    // of it would run one strategy and report another.
+    if args.set.iter().any(|s| matches!(s.split('=').next().map(str::trim), Some("strategy" | "hcu.strategy"))) {
+        return Err(format!(
+            "--set hcu.strategy: the operating strategy is chosen with --strategy (here {}): use --strategy N instead",
+            args.strategy
+        ));
+    }
     let mut out = vec![Setting { name: "hcu.strategy".into(), value: args.strategy.to_string() }];
     if args.strategy == 2 && !run_settings_name_set(args, "pcs_cycle_file") {
         let Some(path) = cycle else {
@@ -523,6 +544,12 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
     if !(args.step.is_finite() && args.step > 0.0) {
         return Err(format!("--step {}: must be a positive time", args.step));
     }
+    if let Some(stop) = args.stop.filter(|s| !(s.is_finite() && *s > 0.0)) {
+        return Err(format!("--stop {stop}: must be a positive time"));
+    }
+    if !(args.output_interval.is_finite() && args.output_interval > 0.0) {
+        return Err(format!("--output-interval {}: must be a positive time", args.output_interval));
+    }
     let stop = args.stop.unwrap_or(stimulus.duration()).min(stimulus.duration());
     let fmu_dir = args.fmu_dir.clone().unwrap_or_else(default_fmu_dir);
     let fmu_dir = if args.fmi == 3 { fmu_dir.join("fmi3") } else { fmu_dir };
@@ -538,6 +565,8 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let (run_settings, _data_file) = settings(args, cycle_path.as_deref())?;
     // data.SECTION.KEY settings: the changed data file in the output folder, for both FMUs.
+    // The style the controller runs (--style, or a later --set of hcu.style_fixed / style_mode).
+    let style_run = hevsim::case::style_label(&run_settings);
     let (fmu_settings, vehicle_data) = hevsim::case::resolve_data(run_settings, &out.join("hev_data.toml"))?;
     let mut warnings = hevsim::case::plant_only_warnings(&fmu_settings);
     if args.strategy == 0 && args.style != Style::Auto {
@@ -617,10 +646,10 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
     let totals = sim.run(stimulus.as_mut(), stop, &mut results, &mut progress)?;
     results.flush().map_err(|e| format!("{}: {e}", results_path.display()))?;
     let wall = started.elapsed().as_secs_f64();
-    let style = if args.strategy == 0 && args.style != Style::Auto {
-        format!("{} (ignored by strategy 0)", style_name(args.style))
+    let style = if args.strategy == 0 && style_run != "auto" {
+        format!("{style_run} (ignored by strategy 0)")
     } else {
-        style_name(args.style).to_owned()
+        style_run
     };
     let mut strategy = args.strategy;
     let style = match &ssp {

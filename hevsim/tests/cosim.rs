@@ -72,8 +72,11 @@ fn user_errors_are_reported_clearly() {
     assert!(e.contains("neither FMU has a variable of that name"), "{e}");
     let e = with(&|c| c.settings.push(Setting { name: "soc_init".into(), value: "1.5".into() }));
     assert!(e.contains("fmi2SetReal") && e.contains("above the maximum"), "the FMU's own message is reported: {e}");
-    let e = with(&|c| c.settings.push(Setting { name: "hcu.v_veh".into(), value: "fast".into() }));
+    let e = with(&|c| c.settings.push(Setting { name: "plant.soc_init".into(), value: "fast".into() }));
     assert!(e.contains("not a number"), "{e}");
+    // An input the master writes every step would lose the value.
+    let e = with(&|c| c.settings.push(Setting { name: "hcu.v_veh".into(), value: "3".into() }));
+    assert!(e.contains("an input the master sets every step from the other FMU's output 'v_veh'"), "{e}");
     let e = with(&|c| c.connections.push_str("\nplant.v_veh -> hcu.style\n"));
     assert!(e.contains("not an input"), "{e}");
     let e = with(&|c| c.plant_fmu = root().join("nope.fmu"));

@@ -400,3 +400,45 @@ fn results_carry_the_cycle_and_the_ice_state_and_plot_draws_them() {
     assert!(!r.ok && r.stderr.contains("no run has a column 'nope'"), "{}", r.stderr);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn times_and_the_strategy_that_would_mislead_are_refused() {
+    // A second newcomer's findings: a step that does not divide the run failed at its very
+    // end (HWFET at 7 ms: "step to 765.002 goes past the stop time") or ended short
+    // (10 s at 3 ms: 9.999 s); --stop NaN ran the whole cycle; --output-interval 0 wrote every
+    // step; --set hcu.strategy ran one strategy and reported the other.
+    let dir = scratch("refused");
+    let out = dir.to_str().unwrap();
+    let refused = |args: &[&str], says: &str| {
+        let r = hevsim(&[&["run", "--out", out][..], args].concat());
+        assert!(!r.ok && r.stderr.contains(says), "{args:?}: {}", r.stderr);
+        assert!(!dir.join("results.csv").exists(), "{args:?}: nothing written");
+    };
+    refused(&["--stop", "10", "--step", "0.003"], "a communication step of 0.003 s does not divide the stop time 10 s");
+    let hwfet = root().join("cycles").join("hwfet.csv");
+    refused(&["--cycle", hwfet.to_str().unwrap(), "--step", "0.007"], "does not divide the stop time 765 s");
+    refused(&["--stop", "NaN"], "--stop NaN: must be a positive time");
+    refused(&["--stop", "-1"], "--stop -1: must be a positive time");
+    refused(&["--stop", "2", "--output-interval", "0"], "--output-interval 0: must be a positive time");
+    refused(&["--stop", "2", "--set", "hcu.strategy=1"], "use --strategy N instead");
+    // Inputs the master writes every step would lose a --set value without a word.
+    refused(&["--stop", "2", "--set", "plant.grade=0.2"], "an input the master sets every step from the drive cycle");
+    refused(&["--stop", "2", "--set", "plant.em_torque_dem=100"], "from the other FMU's output 'em_torque_dem'");
+    // A style set past --style is the style reported.
+    let r = hevsim(&[
+        "run",
+        "--stop",
+        "2",
+        "--strategy",
+        "1",
+        "--style",
+        "eco",
+        "--set",
+        "hcu.style_fixed=0.25",
+        "--out",
+        out,
+    ]);
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(summary(&dir)["style"], "0.25");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -181,7 +181,27 @@ impl Design {
             Ok(())
         };
         let mut parts: Vec<Vec<BTreeMap<String, String>>> = Vec::new();
+        // Each factor varies in one part only: a second grid block, case key or lhs factor of
+        // it would overwrite the first and silently merge cases (`[set]` is the default that
+        // the parts override).
+        let mut given: BTreeMap<String, &str> = BTreeMap::new();
+        let mut claim = |names: &mut dyn Iterator<Item = &String>, place: &'static str| -> Result<(), String> {
+            let mut here = std::collections::BTreeSet::new();
+            for name in names {
+                if !here.insert(name.clone()) {
+                    continue;
+                }
+                if let Some(before) = given.insert(name.clone(), place) {
+                    return Err(err(format!(
+                        "'{name}' is given twice (in {before} and in {place}): give each factor once, \
+                         with all its values"
+                    )));
+                }
+            }
+            Ok(())
+        };
         for factor in &file.grid {
+            claim(&mut std::iter::once(&factor.name), "a [[grid]] block")?;
             add_column(&factor.name, &mut columns)?;
             if factor.values.is_empty() {
                 return Err(err(format!("grid factor '{}' has no values", factor.name)));
@@ -194,6 +214,7 @@ impl Design {
             parts.push(values.map_err(err)?);
         }
         if !file.case.is_empty() {
+            claim(&mut file.case.iter().flat_map(|c| c.keys()), "the [[case]] list")?;
             let mut list = Vec::new();
             for case in &file.case {
                 let mut row = BTreeMap::new();
@@ -209,6 +230,7 @@ impl Design {
             if lhs.samples == 0 || lhs.factors.is_empty() {
                 return Err(err("lhs needs samples >= 1 and at least one factor".to_owned()));
             }
+            claim(&mut lhs.factors.iter().map(|f| &f.name), "[lhs]")?;
             for f in &lhs.factors {
                 add_column(&f.name, &mut columns)?;
                 if !(f.min.is_finite() && f.max.is_finite() && f.min <= f.max) {
@@ -421,5 +443,20 @@ mod tests {
             .contains("no cycle"));
         assert!(Design::from_toml("cycle = 3", "d", Path::new(""), "d").is_err());
         assert!(Design::from_toml("cycle = \"c\"\nbogus = 1", "d", Path::new(""), "d").is_err());
+        // A factor given in two parts would overwrite itself and merge cases.
+        let twice = |parts: &str| Design::from_toml(&format!("cycle = \"c\"\n{parts}"), "d", Path::new(""), "d");
+        let grid = |values: &str| format!("[[grid]]\nname = \"plant.soc_init\"\nvalues = [{values}]\n");
+        let e = twice(&(grid("0.5, 0.6") + &grid("0.8"))).unwrap_err();
+        assert!(e.contains("'plant.soc_init' is given twice (in a [[grid]] block and in a [[grid]] block)"), "{e}");
+        let e = twice(&(grid("0.5") + "[[case]]\n\"plant.soc_init\" = 0.7\n")).unwrap_err();
+        assert!(e.contains("in a [[grid]] block and in the [[case]] list"), "{e}");
+        let lhs = "[lhs]\nsamples = 2\nseed = 1\nfactors = [{ name = \"plant.soc_init\", min = 0.4, max = 0.9 }]\n";
+        let e = twice(&(grid("0.5") + lhs)).unwrap_err();
+        assert!(e.contains("and in [lhs]"), "{e}");
+        // [set] is the default the parts override; a name in several cases is one part.
+        let d = twice(&("[set]\n\"plant.soc_init\" = 0.9\n".to_owned() + &grid("0.5, 0.6"))).unwrap();
+        assert_eq!(d.cases.len(), 2);
+        let two_cases = "[[case]]\n\"plant.soc_init\" = 0.5\n[[case]]\n\"plant.soc_init\" = 0.6\n";
+        assert_eq!(twice(two_cases).unwrap().cases.len(), 2);
     }
 }

@@ -121,13 +121,18 @@ impl Table {
             .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
         let header: Vec<String> =
             reader.headers().map_err(|e| format!("{}: {e}", path.display()))?.iter().map(str::to_owned).collect();
-        let mut rows = Vec::new();
-        for record in reader.records() {
-            let Ok(record) = record else { continue };
-            if record.len() == header.len() && record.get(0).is_some_and(|c| c.parse::<usize>().is_ok()) {
-                rows.push(record.iter().map(str::to_owned).collect());
-            }
+        let mut records: Vec<csv::StringRecord> = reader.records().filter_map(Result::ok).collect();
+        // Every row is written with its newline: a file that does not end in one was cut
+        // inside its last row, which may still have all its fields (cut in the last one).
+        let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        if bytes.last() != Some(&b'\n') {
+            records.pop();
         }
+        let rows = records
+            .iter()
+            .filter(|r| r.len() == header.len() && r.get(0).is_some_and(|c| c.parse::<usize>().is_ok()))
+            .map(|r| r.iter().map(str::to_owned).collect())
+            .collect();
         Ok(Table { header, rows })
     }
 
@@ -303,6 +308,11 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("sweep.csv");
         std::fs::write(&p, "case,status,error,x\n1,ok,,2.5\n0,ok,,1.5\n2,o").unwrap();
+        let t = Table::read_csv(&p).unwrap().sorted();
+        assert_eq!(t.rows, [["0", "ok", "", "1.5"], ["1", "ok", "", "2.5"]]);
+        // Cut inside its last field, the row still has every field: dropped too (a newcomer
+        // found it kept, with its last field cut short).
+        std::fs::write(&p, "case,status,error,x\n1,ok,,2.5\n0,ok,,1.5\n2,ok,,3.2").unwrap();
         let t = Table::read_csv(&p).unwrap().sorted();
         assert_eq!(t.rows, [["0", "ok", "", "1.5"], ["1", "ok", "", "2.5"]]);
         let _ = std::fs::remove_dir_all(dir);
