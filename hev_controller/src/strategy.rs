@@ -719,17 +719,20 @@ impl Strategy {
                         ice_torque_to_wheels = st.ecvt.torque_estimate;
                     }
                     ClutchPhase::Synchronising | ClutchPhase::Closing => {
-                        // The line's torque at the clutch speed; as in series mode, the charge
-                        // ceiling holds at the actual speed too and above the clutch speed the
-                        // ICE gives way by the speed controller's proportional torque. Without
-                        // that an ICE still fast from a hard acceleration, with the EG held back
-                        // by a full battery, kept its full pedal and could never come down to
-                        // the clutch speed: it stayed at the speed limiter in a steady cruise.
-                        let overspeed = self.ecvt.kp * (w_ice - w_clutch).max(0.0);
+                        // The line's torque at the clutch speed, at most what the EG can take
+                        // at the actual speed within the charge ceiling less the torque that
+                        // brings the shaft down to the clutch speed at the reference rate. So
+                        // the ICE keeps the line's torque (and the EG charges) while the
+                        // battery takes it, and gives way only by what the EG cannot brake.
+                        // Without that an ICE still fast from a hard acceleration, with the EG
+                        // held back by a full battery, kept its full pedal and never came down
+                        // to the clutch speed: it stayed at the speed limiter in a steady cruise.
+                        let above = (w_ice - w_clutch).max(0.0);
+                        let decelerate = self.ecvt.inertia * self.ecvt.speed_rate_max.min(above / h.max(1e-9));
                         let t = self
                             .ecvt
                             .line_torque_at_speed(w_clutch)
-                            .min(p_ceiling / w_clutch.max(w_ice).max(1.0) - overspeed)
+                            .min(p_ceiling / w_clutch.max(w_ice).max(1.0) - decelerate)
                             .max(0.0);
                         let c = self.ecvt.step(&mut st.ecvt, w_clutch, t, w_ice, h);
                         out.ice_pedal = c.ice_pedal;

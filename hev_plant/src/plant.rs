@@ -518,15 +518,17 @@ impl Plant {
         // whole torque against the turning wheel, or, where it held the wheel at rest, only
         // the torque that held it (a car held at a standstill on the level is not pitched
         // by its brake torque).
-        let applied = |torque: f64, turning_at_start: f64, unbraked: f64, braked: f64, inertia: f64| {
+        // (Against the speed the brake acted on, the one after the implicit step, as
+        // `coulomb` does: a wheel at exactly 0 that rolls back under a weak brake gets +T_B.)
+        let applied = |torque: f64, unbraked: f64, braked: f64, inertia: f64| {
             if braked == 0.0 {
                 -inertia * unbraked / h
             } else {
-                -torque * turning_at_start.signum()
+                -torque * unbraked.signum()
             }
         };
-        let brake_torque_front = applied(brake_f, w_f0, w_f_unbraked, s.omega_front, j_f);
-        let brake_torque_rear = applied(brake_r, w_r0, w_r_unbraked, s.omega_rear, j_r);
+        let brake_torque_front = applied(brake_f, w_f_unbraked, s.omega_front, j_f);
+        let brake_torque_rear = applied(brake_r, w_r_unbraked, s.omega_rear, j_r);
         let ke_after = 0.5 * (j_f * s.omega_front * s.omega_front + j_r * s.omega_rear * s.omega_rear);
 
         // 5. ICE shaft and clutch.

@@ -296,6 +296,9 @@ pub fn run_case(
         let strategy = last_value(&settings, "strategy").and_then(|s| s.parse().ok()).unwrap_or(0);
         let style = case.style.clone().unwrap_or_else(|| style_label(&settings));
         let duration = stimulus.duration();
+        if let Some(stop) = case.stop.filter(|s| !(s.is_finite() && *s > 0.0)) {
+            return Err(format!("stop {stop}: must be a positive time"));
+        }
         let stop = case.stop.unwrap_or(duration).min(duration);
         let rows = observers.iter().any(|o| o.wants_rows());
         let setup_warnings = plant_only_warnings(&settings);

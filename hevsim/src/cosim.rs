@@ -740,9 +740,14 @@ impl CoSimulation {
             };
             // An input the master writes every communication step would silently lose the
             // value: the connected inputs and the cycle's (v_cycle, grade, v_limit).
-            let stimulus = match target {
-                Side::Plant => matches!(name, "v_cycle" | "grade"),
-                Side::Hcu => name == "v_limit",
+            let stimulus = match (target, name) {
+                (Side::Plant, "v_cycle" | "grade") | (Side::Hcu, "v_limit") => {
+                    Some("the drive cycle; change the cycle file")
+                }
+                (Side::Plant, "pedal_acc_in" | "pedal_brake_in") => {
+                    Some("a manoeuvre's pedal trace (and is ignored while the driver follows a cycle)")
+                }
+                _ => None,
             };
             if let Some(from) = links.iter().find(|l| l.to == target && l.input == name).map(|l| l.output.as_str()) {
                 return Err(format!(
@@ -751,11 +756,8 @@ impl CoSimulation {
                     s.name
                 ));
             }
-            if stimulus {
-                return Err(format!(
-                    "--set {}: an input the master sets every step from the drive cycle; change the cycle file instead",
-                    s.name
-                ));
+            if let Some(source) = stimulus {
+                return Err(format!("--set {}: an input the master sets every step from {source} instead", s.name));
             }
             match target {
                 Side::Plant => apply(&mut plant, &plant_md, name, &s.value)?,

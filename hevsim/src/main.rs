@@ -303,13 +303,11 @@ fn merge(args: &MergeArgs) -> Result<(), String> {
 fn params(args: &ParamsArgs) -> Result<(), String> {
     let fmus = hevsim::case::Fmus::open(&args.fmu_dir.clone().unwrap_or_else(default_fmu_dir))?;
     let keep = |name: &str| args.filter.as_deref().map_or(true, |f| name.contains(f));
-    println!("{:<44} {:>14} {:<8} {:<22} meaning", "name", "default", "unit", "range");
-    let mut shown = 0;
+    let mut lines = Vec::new();
     for (prefix, md) in [("plant", &fmus.plant.description), ("hcu", &fmus.hcu.description)] {
         for v in md.variables.iter().filter(|v| v.causality == "parameter" || v.causality == "input") {
             let name = format!("{prefix}.{}", v.name);
             if keep(&name) {
-                shown += 1;
                 let range = match (&v.min, &v.max) {
                     (None, None) => String::new(),
                     (lo, hi) => format!("[{}, {}]", lo.as_deref().unwrap_or(""), hi.as_deref().unwrap_or("")),
@@ -321,27 +319,31 @@ fn params(args: &ParamsArgs) -> Result<(), String> {
                     v.description.as_deref().unwrap_or(""),
                     if v.causality == "input" { " (input)" } else { "" }
                 );
-                println!("{name:<44} {start:>14} {:<8} {range:<22} {meaning}", v.unit.as_deref().unwrap_or(""));
+                lines.push(format!(
+                    "{name:<44} {start:>14} {:<8} {range:<22} {meaning}",
+                    v.unit.as_deref().unwrap_or("")
+                ));
             }
         }
     }
     let entries = hev_data::overrides::entries(hev_data::DEFAULT_TOML, hev_data::DEFAULT_FILE_NAME).map_err(|e| e.0)?;
     for e in entries.iter().filter(|e| keep(&format!("data.{}", e.key))) {
-        shown += 1;
         let range = e.range.map_or(String::new(), |(lo, hi)| format!("[{lo}, {hi}]"));
-        println!(
+        lines.push(format!(
             "{:<44} {:>14} {:<8} {range:<22} {} (source: {})",
             format!("data.{}", e.key),
             e.value,
             e.unit,
             e.meaning,
             e.source
-        );
+        ));
     }
-    match (shown, &args.filter) {
-        (0, Some(f)) => Err(format!("no settable name contains '{f}' (hevsim params without a filter lists all)")),
-        _ => Ok(()),
+    if let (true, Some(f)) = (lines.is_empty(), &args.filter) {
+        return Err(format!("no settable name contains '{f}' (hevsim params without a filter lists all)"));
     }
+    println!("{:<44} {:>14} {:<8} {:<22} meaning", "name", "default", "unit", "range");
+    lines.iter().for_each(|l| println!("{l}"));
+    Ok(())
 }
 
 /// `hevsim study`: every run of the result chapter, figures and the report.
@@ -440,10 +442,15 @@ fn settings(args: &RunArgs, cycle: Option<&std::path::Path>) -> Result<(Vec<Sett
     // --strategy decides hcu.strategy, the PCS's cycle and what the summary reports: a --set
     // of it would run one strategy and report another.
     if args.set.iter().any(|s| matches!(s.split('=').next().map(str::trim), Some("strategy" | "hcu.strategy"))) {
-        return Err(format!(
-            "--set hcu.strategy: the operating strategy is chosen with --strategy (here {}): use --strategy N instead",
-            args.strategy
-        ));
+        return Err(match &args.ssp {
+            Some(_) => "--set hcu.strategy: with --ssp the operating strategy is the parameter set's: \
+                        choose it with --parameter-set"
+                .to_owned(),
+            None => format!(
+                "--set hcu.strategy: the operating strategy is chosen with --strategy (here {}): use --strategy N instead",
+                args.strategy
+            ),
+        });
     }
     let mut out = vec![Setting { name: "hcu.strategy".into(), value: args.strategy.to_string() }];
     if args.strategy == 2 && !run_settings_name_set(args, "pcs_cycle_file") {
@@ -551,7 +558,12 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
         return Err(format!("--output-interval {}: must be a positive time", args.output_interval));
     }
     let stop = args.stop.unwrap_or(stimulus.duration()).min(stimulus.duration());
-    let fmu_dir = args.fmu_dir.clone().unwrap_or_else(default_fmu_dir);
+    // A package brings its own FMUs (no default folder to look for then).
+    let fmu_dir = match (&args.fmu_dir, &args.ssp) {
+        (Some(dir), _) => dir.clone(),
+        (None, Some(_)) => PathBuf::new(),
+        (None, None) => default_fmu_dir(),
+    };
     let fmu_dir = if args.fmi == 3 { fmu_dir.join("fmi3") } else { fmu_dir };
     let connections = match &args.connections {
         Some(p) => std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,

@@ -168,8 +168,8 @@ fn co_simulate(mut stimulus: CycleStimulus, step: f64, settings: Vec<Setting>) -
 fn a_10_ms_step_keeps_the_soc_corrected_fuel_within_one_percent() {
     // docs/master.md "Coarser steps for studies": both FMUs at 10 ms (the plant integrating
     // at 10 ms too) run 5-10 times faster. The rule-based ICE decisions then fall on
-    // other instants (US06 sporty: 33 starts instead of 28, uncorrected fuel -4 %), but the
-    // SOC-corrected fuel stays within 1 % (measured 0.05-0.7 %) and the vehicle follows the
+    // other instants (US06 sporty: 33 starts instead of 28, uncorrected fuel -6 %), but the
+    // SOC-corrected fuel stays within 1 % (measured 0.01-0.2 %) and the vehicle follows the
     // cycle: what a fuel study needs (not a comfort study: the seat filters need > 200 Hz).
     let strategy0 = [Setting { name: "hcu.strategy".into(), value: "0".into() }];
     let cases: [(&str, &[Setting], Vec<Setting>); 3] =

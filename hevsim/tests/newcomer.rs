@@ -442,3 +442,36 @@ fn times_and_the_strategy_that_would_mislead_are_refused() {
     assert_eq!(summary(&dir)["style"], "0.25");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_copied_program_says_whose_fmus_it_runs_and_nothing_passes_silently() {
+    // A copy of the program away from target/ used the build tree's FMUs without a word.
+    let dir = scratch("copied");
+    let exe = dir.join("bin").join("hevsim");
+    std::fs::create_dir_all(exe.parent().unwrap()).unwrap();
+    std::fs::copy(env!("CARGO_BIN_EXE_hevsim"), &exe).unwrap();
+    let out = Command::new(&exe).args(["params", "soc_init"]).env_remove("HEVSIM_FMU_DIR").output().unwrap();
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success() && stdout.contains("plant.soc_init"), "{stdout}{stderr}");
+    let build_tree = root().join("target").join("fmu");
+    assert!(
+        stderr.contains("warning: no FMUs beside this program: using")
+            && stderr.contains(build_tree.file_name().unwrap().to_str().unwrap()),
+        "{stderr}"
+    );
+    // A filter that matches nothing is an error, not an empty table.
+    let r = hevsim(&["params", "zzzz"]);
+    assert!(!r.ok && r.stderr.contains("no settable name contains 'zzzz'") && r.stdout.is_empty(), "{}", r.stdout);
+    // An initial SOC outside the data file's usable range, met by the first getter.
+    let out_dir = dir.join("run");
+    let r = hevsim(&["run", "--stop", "1", "--set", "plant.soc_init=0.97", "--out", out_dir.to_str().unwrap()]);
+    assert!(
+        !r.ok
+            && r.stderr.contains(
+                "the initial values cannot be computed: soc_init 0.97 is outside the battery's usable range [0.3, 0.95]"
+            ),
+        "{}",
+        r.stderr
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

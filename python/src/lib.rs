@@ -72,6 +72,11 @@ fn fmus(fmu_dir: &Path) -> Result<Arc<Fmus>, String> {
 /// program's order: the strategy, the style's two HCU parameters, then the user's settings.
 fn run_settings(strategy: i32, style: &str, set: Vec<(String, String)>) -> Result<Vec<Setting>, String> {
     let setting = |name: &str, value: &str| Setting { name: name.to_owned(), value: value.to_owned() };
+    if set.iter().any(|(name, _)| matches!(name.trim(), "strategy" | "hcu.strategy")) {
+        return Err(format!(
+            "set hcu.strategy: the operating strategy is chosen with strategy= (here {strategy}): use strategy=N instead"
+        ));
+    }
     let mut out = vec![setting("hcu.strategy", &strategy.to_string())];
     let fixed = |x: &str| vec![setting("hcu.style_mode", "1"), setting("hcu.style_fixed", x)];
     out.extend(match style {
@@ -117,15 +122,12 @@ fn run(
         {
             return Err("strategy 2 plans over a drive cycle: give cycle=, or set pcs_cycle_file".to_owned());
         }
-        let case = Case {
-            drive,
-            settings: run_settings(strategy, &style, set)?,
-            step,
-            stop,
-            output_interval,
-            style: Some(style),
-            threads,
-        };
+        let settings = run_settings(strategy, &style, set)?;
+        // The style run (style=, or a later set of hcu.style_fixed / style_mode), labelled as
+        // `hevsim run` labels it.
+        let label = hevsim::case::style_label(&settings);
+        let label = if strategy == 0 && label != "auto" { format!("{label} (ignored by strategy 0)") } else { label };
+        let case = Case { drive, settings, step, stop, output_interval, style: Some(label), threads };
         let fmus = fmus(&fmu_dir)?;
         let mut results = CsvRecorder::new(Vec::new());
         let summary = run_case(&fmus, &case, None, &mut [&mut results])?;
