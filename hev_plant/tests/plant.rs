@@ -252,6 +252,7 @@ fn the_final_drive_loses_its_efficiency_on_the_net_torque_of_both_paths() {
     let mut s = p.initial_state(0.6, v0, v0);
     let c = p.clutch_to_wheel;
     s.omega_ice = 0.95 * c * s.omega_front;
+    s.kinetic_initial = p.kinetic_energy(&s);
     let ratio = p.gear.ratio_ice / p.gear.ratio_em;
     let control = |t: f64, s: &PlantState| {
         // The EM's torque against the ICE's (last step's) torque at the gear output.
@@ -287,4 +288,8 @@ fn the_final_drive_loses_its_efficiency_on_the_net_torque_of_both_paths() {
     );
     assert!(ice_work > 10e3, "the ICE drives: {ice_work} J");
     assert!(loss.abs() < 0.25 * per_path, "final drive loss {loss} J, per path it would be {per_path} J");
+    // The audit still closes with the paths in opposite signs.
+    let residual = s.audit.residual(p.kinetic_energy(&s) - s.kinetic_initial);
+    println!("energy audit residual {residual:.3} J of throughput {:.1} J", s.audit.throughput());
+    assert!(residual.abs() < 0.005 * s.audit.throughput(), "{residual}");
 }

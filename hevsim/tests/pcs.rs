@@ -154,8 +154,8 @@ fn long_trip_ends_at_the_target_soc_with_less_fuel_than_strategy_1() {
     // final_soc_tolerance 0.025 (docs/pcs.md), not 0.02.
     let end = pcs.totals.soc_final;
     assert!((end - SOC_FINAL).abs() <= 0.025, "final SOC {end}");
-    // The policy at the measured SOC keeps the vehicle near the plan (measured eco 0.0052
-    // with the default 2 g start cost, normal 0.0269, eco 0.0177 without the cost: the
+    // The policy at the measured SOC keeps the vehicle near the plan (measured eco 0.0051
+    // with the default 2 g start cost, normal 0.0193, eco 0.0187 without the cost: the
     // vehicle runs above the plan in the second WLTC's extra-high phase, where the policy then
     // runs the ICE less); the deviation does not carry into the final SOC, asserted above.
     assert!(pcs.plan_deviation < 0.04, "SOC left the plan by {}", pcs.plan_deviation);
@@ -167,8 +167,9 @@ fn long_trip_ends_at_the_target_soc_with_less_fuel_than_strategy_1() {
 fn with_the_pcs_eco_uses_less_fuel_than_normal() {
     let (eco, normal) = (long_trip(2, ECO), long_trip(2, NORMAL));
     // Both start at 0.9 and end at the same SOC (within 0.002), so the fuel compares directly.
-    // Measured with the default 2 g start cost: 0.866 vs 0.876 l (eco 1.2 % below normal; the
-    // issue's 5 % and the thesis's 19 % do not hold, docs/pcs.md says why).
+    // Measured with the default 2 g start cost: 0.6406 vs 0.6427 kg (eco 0.3 % below normal,
+    // 1.2 % before the plant and synchronisation fixes of 2026-12-25; the 5 % and the
+    // thesis's 19 % do not hold, docs/pcs.md says why).
     assert!((eco.totals.soc_final - normal.totals.soc_final).abs() < 0.002);
     println!("PCS eco vs normal: {:+.2} %", 100.0 * (eco.totals.fuel_mass / normal.totals.fuel_mass - 1.0));
     assert!(eco.totals.fuel_mass < normal.totals.fuel_mass, "{} vs {}", eco.totals.fuel_mass, normal.totals.fuel_mass);
