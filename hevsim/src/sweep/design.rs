@@ -184,18 +184,32 @@ impl Design {
         // Each factor varies in one part only: a second grid block, case key or lhs factor of
         // it would overwrite the first and silently merge cases (`[set]` is the default that
         // the parts override).
-        let mut given: BTreeMap<String, &str> = BTreeMap::new();
+        // `style` sets hcu.style_mode and hcu.style_fixed (after the other settings), so it
+        // counts as those two as well.
+        let sets = |name: &str| -> Vec<String> {
+            match name {
+                "style" => vec!["style".into(), "hcu.style_mode".into(), "hcu.style_fixed".into()],
+                other => vec![other.to_owned()],
+            }
+        };
+        let mut given: BTreeMap<String, (&str, String)> = BTreeMap::new();
         let mut claim = |names: &mut dyn Iterator<Item = &String>, place: &'static str| -> Result<(), String> {
             let mut here = std::collections::BTreeSet::new();
             for name in names {
-                if !here.insert(name.clone()) {
-                    continue;
-                }
-                if let Some(before) = given.insert(name.clone(), place) {
-                    return Err(err(format!(
-                        "'{name}' is given twice (in {before} and in {place}): give each factor once, \
-                         with all its values"
-                    )));
+                for key in sets(name) {
+                    if !here.insert(key.clone()) {
+                        continue;
+                    }
+                    if let Some((before, first)) = given.insert(key, (place, name.clone())) {
+                        let what = if first == *name {
+                            format!("'{name}' is given twice")
+                        } else {
+                            format!("'{first}' and '{name}' both set the driving style")
+                        };
+                        return Err(err(format!(
+                            "{what} (in {before} and in {place}): give each factor once, with all its values"
+                        )));
+                    }
                 }
             }
             Ok(())
@@ -215,6 +229,14 @@ impl Design {
         }
         if !file.case.is_empty() {
             claim(&mut file.case.iter().flat_map(|c| c.keys()), "the [[case]] list")?;
+            if let Some(c) =
+                file.case.iter().find(|c| c.contains_key("style") && c.keys().any(|k| k.starts_with("hcu.style_")))
+            {
+                let other = c.keys().find(|k| k.starts_with("hcu.style_")).cloned().unwrap_or_default();
+                return Err(err(format!(
+                    "a [[case]] gives both 'style' and '{other}': the style factor would override it"
+                )));
+            }
             let mut list = Vec::new();
             for case in &file.case {
                 let mut row = BTreeMap::new();
@@ -458,5 +480,11 @@ mod tests {
         assert_eq!(d.cases.len(), 2);
         let two_cases = "[[case]]\n\"plant.soc_init\" = 0.5\n[[case]]\n\"plant.soc_init\" = 0.6\n";
         assert_eq!(twice(two_cases).unwrap().cases.len(), 2);
+        // `style` sets hcu.style_fixed: the two in different parts, or in one case, would merge.
+        let styles = "[[grid]]\nname = \"style\"\nvalues = [\"eco\", \"sporty\"]\n";
+        let e = twice(&(styles.to_owned() + "[[case]]\n\"hcu.style_fixed\" = 0.25\n")).unwrap_err();
+        assert!(e.contains("'style' and 'hcu.style_fixed' both set the driving style"), "{e}");
+        let e = twice("[[case]]\nstyle = \"eco\"\n\"hcu.style_fixed\" = 0.25\n").unwrap_err();
+        assert!(e.contains("a [[case]] gives both 'style' and 'hcu.style_fixed'"), "{e}");
     }
 }
