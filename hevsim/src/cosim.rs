@@ -139,6 +139,8 @@ impl Config {
 /// Per-step accumulations for the summary.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Totals {
+    /// The pedals came from the stimulus (a manoeuvre): there was no cycle to follow.
+    pub open_loop: bool,
     pub duration: f64,
     pub distance_cycle: f64,
     pub speed_error_sq_integral: f64,
@@ -893,7 +895,8 @@ impl CoSimulation {
         };
         let columns = self.output_names();
         let pcs = self.probes.hcu_pcs_soc_plan.is_some();
-        let start = RunStart { columns: &columns, step: h, probes, bat_energy_nominal, pcs };
+        let open_loop = stimulus.at(0.0).pedals.is_some();
+        let start = RunStart { columns: &columns, step: h, probes, bat_energy_nominal, pcs, open_loop };
         observer.start(&start)?;
         let ice_on = self.probes.hcu_ice_on.is_some();
         let profile = self.config.profile;

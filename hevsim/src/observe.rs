@@ -73,6 +73,8 @@ pub struct RunStart<'a> {
     pub bat_energy_nominal: Option<f64>,
     /// Whether the HCU follows a PCS plan (strategy 2; [`StepSample::soc_planned`] given).
     pub pcs: bool,
+    /// Whether the stimulus drives the pedals (a manoeuvre): no cycle to follow.
+    pub open_loop: bool,
 }
 
 /// One communication step from `t` to `t + step`, as seen at its end.
@@ -321,6 +323,7 @@ impl Observer for SummaryAccumulator {
             soc_max: soc,
             quick_restart_p_bat_min: f64::INFINITY,
             bat_energy_nominal: start.bat_energy_nominal,
+            open_loop: start.open_loop,
             ..Totals::default()
         };
         self.plan = start.pcs.then(PlanDeviation::default);
@@ -495,8 +498,14 @@ mod tests {
     #[test]
     fn comfort_warnings_are_per_run_and_follow_the_fmus() {
         let mut summary = SummaryAccumulator::new();
-        let start =
-            |step| RunStart { columns: &[], step, probes: Probes::default(), bat_energy_nominal: None, pcs: false };
+        let start = |step| RunStart {
+            columns: &[],
+            step,
+            probes: Probes::default(),
+            bat_energy_nominal: None,
+            pcs: false,
+            open_loop: false,
+        };
         let end = RunEnd {
             duration: 1.0,
             steps: 100,

@@ -199,7 +199,7 @@ impl Summary {
             fuel_kwh_per_100km: kwh_per_100km(t.fuel_mass * fuel.lower_heating_value),
             fuel_kwh_per_100km_soc_corrected: kwh_per_100km(fuel_corrected * fuel.lower_heating_value),
             battery_energy_net_kwh_per_100km: kwh_per_100km(t.energy_bat_out - t.energy_bat_in),
-            cycle_followed: (t.distance_cycle > 0.0)
+            cycle_followed: (!t.open_loop)
                 .then(|| t.speed_band_excess_max <= 0.0 && distance_error_rel.abs() <= DISTANCE_TOLERANCE),
             cycle_band: format!(
                 "|v_veh - v_cycle| <= {:.3} m/s (2 km/h) + {TIME_TOLERANCE} s x |dv_cycle/dt| at every step \
@@ -506,7 +506,10 @@ mod tests {
         assert_eq!(s.cycle_followed, Some(false));
         assert!(s.cycle_warning().is_some_and(|w| w.contains("0.90 m/s at t = 12.5 s")));
         // No cycle (a manoeuvre): not applicable.
-        let open = Totals { distance_cycle: 0.0, ..t };
+        // A cycle cut inside its first standstill is still a cycle (it said "open loop").
+        let standing = Totals { distance_cycle: 0.0, distance: 0.0, ..t.clone() };
+        assert_eq!(Summary::new("x", 0, "auto", 1e-3, &standing, fuel, 1.0).cycle_followed, Some(true));
+        let open = Totals { distance_cycle: 0.0, open_loop: true, ..t };
         assert_eq!(Summary::new("x", 0, "auto", 1e-3, &open, fuel, 1.0).cycle_followed, None);
         // The band at the cycle's slope: 2 km/h + 1 s x |a|.
         assert!((crate::cosim::speed_tolerance(-1.5) - (2.0 / 3.6 + 1.5)).abs() < 1e-15);
