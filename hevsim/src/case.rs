@@ -165,6 +165,23 @@ fn last_value<'a>(settings: &'a [Setting], parameter: &str) -> Option<&'a str> {
     settings.iter().rev().find(|s| names(&s.name, parameter)).map(|s| s.value.as_str())
 }
 
+/// Whether a setting's name is the controller's `strategy`, which `hevsim run --strategy` and
+/// Python's `strategy=` choose (a setting of it would run one strategy and report another).
+pub fn names_strategy(name: &str) -> bool {
+    matches!(name.trim(), "strategy" | "hcu.strategy")
+}
+
+/// The style a run's summary reports: [`style_label`] of the settings, marked as ignored
+/// under strategy 0 (the initial layout has no driving styles).
+pub fn reported_style(strategy: i32, settings: &[Setting]) -> String {
+    let label = style_label(settings);
+    if strategy == 0 && label != "auto" {
+        format!("{label} (ignored by strategy 0)")
+    } else {
+        label
+    }
+}
+
 /// The style label of a summary from the settings: `auto` unless the style is fixed, then
 /// `eco` / `normal` / `sporty` for 0 / 0.5 / 1, else the number.
 pub fn style_label(settings: &[Setting]) -> String {

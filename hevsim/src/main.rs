@@ -441,7 +441,7 @@ fn default_fmu_dir() -> PathBuf {
 fn settings(args: &RunArgs, cycle: Option<&std::path::Path>) -> Result<(Vec<Setting>, Option<PathBuf>), String> {
     // --strategy decides hcu.strategy, the PCS's cycle and what the summary reports: a --set
     // of it would run one strategy and report another.
-    if args.set.iter().any(|s| matches!(s.split('=').next().map(str::trim), Some("strategy" | "hcu.strategy"))) {
+    if args.set.iter().any(|s| s.split('=').next().is_some_and(hevsim::case::names_strategy)) {
         return Err(match &args.ssp {
             Some(_) => "--set hcu.strategy: with --ssp the operating strategy is the parameter set's: \
                         choose it with --parameter-set"
@@ -578,7 +578,7 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
     let (run_settings, _data_file) = settings(args, cycle_path.as_deref())?;
     // data.SECTION.KEY settings: the changed data file in the output folder, for both FMUs.
     // The style the controller runs (--style, or a later --set of hcu.style_fixed / style_mode).
-    let style_run = hevsim::case::style_label(&run_settings);
+    let style_run = hevsim::case::reported_style(args.strategy, &run_settings);
     let (fmu_settings, vehicle_data) = hevsim::case::resolve_data(run_settings, &out.join("hev_data.toml"))?;
     let mut warnings = hevsim::case::plant_only_warnings(&fmu_settings);
     if args.strategy == 0 && args.style != Style::Auto {
@@ -658,18 +658,13 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
     let totals = sim.run(stimulus.as_mut(), stop, &mut results, &mut progress)?;
     results.flush().map_err(|e| format!("{}: {e}", results_path.display()))?;
     let wall = started.elapsed().as_secs_f64();
-    let style = if args.strategy == 0 && style_run != "auto" {
-        format!("{style_run} (ignored by strategy 0)")
-    } else {
-        style_run
-    };
     let mut strategy = args.strategy;
     let style = match &ssp {
         Some(package) => {
             strategy = package.strategy();
             package.parameter_set.clone()
         }
-        None => style,
+        None => style_run,
     };
     let printed = warnings.clone();
     let facts = hevsim::case::RunFacts {

@@ -72,7 +72,7 @@ fn fmus(fmu_dir: &Path) -> Result<Arc<Fmus>, String> {
 /// program's order: the strategy, the style's two HCU parameters, then the user's settings.
 fn run_settings(strategy: i32, style: &str, set: Vec<(String, String)>) -> Result<Vec<Setting>, String> {
     let setting = |name: &str, value: &str| Setting { name: name.to_owned(), value: value.to_owned() };
-    if set.iter().any(|(name, _)| matches!(name.trim(), "strategy" | "hcu.strategy")) {
+    if set.iter().any(|(name, _)| hevsim::case::names_strategy(name)) {
         return Err(format!(
             "set hcu.strategy: the operating strategy is chosen with strategy= (here {strategy}): use strategy=N instead"
         ));
@@ -125,8 +125,7 @@ fn run(
         let settings = run_settings(strategy, &style, set)?;
         // The style run (style=, or a later set of hcu.style_fixed / style_mode), labelled as
         // `hevsim run` labels it.
-        let label = hevsim::case::style_label(&settings);
-        let label = if strategy == 0 && label != "auto" { format!("{label} (ignored by strategy 0)") } else { label };
+        let label = hevsim::case::reported_style(strategy, &settings);
         let case = Case { drive, settings, step, stop, output_interval, style: Some(label), threads };
         let fmus = fmus(&fmu_dir)?;
         let mut results = CsvRecorder::new(Vec::new());
