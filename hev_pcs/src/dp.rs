@@ -223,6 +223,9 @@ struct StepData {
     start_ok: bool,
     phi: f64,
     pen: f64,
+    /// From ICE on (layer 1) the ICE may stop in this step (the HCU executes a scheduled
+    /// stop only below `StepPoint::stop_refused`'s threshold); false: it keeps running.
+    stop_ok: bool,
 }
 
 /// Grid positions of the next SOC (3.101), (3.102) for the nodes `start..start + out.len()`
@@ -334,7 +337,8 @@ fn costs(
             let c_on = s.fuel_on + cost_at(next_on, pos.on[c], i, s.phi);
             // Layer 0: the ICE was off, "on" is a start; layer 1: it was running.
             let c_start = s.fuel_start + cost_at(next_on, pos.start[c], i, s.phi);
-            let (j0, j1) = (c_off.min(c_start + s.pen), c_off.min(c_on));
+            let j1 = if s.stop_ok { c_off.min(c_on) } else { c_on };
+            let (j0, j1) = (c_off.min(c_start + s.pen), j1);
             (out.cost0[c], out.j0[c]) = (j0, j0 as f32);
             (out.cost1[c], out.j1[c]) = (j1, j1 as f32);
         }
@@ -465,7 +469,7 @@ unsafe fn costs_avx2(
             let c_start =
                 _mm256_add_pd(fuel_start, cost_at_x4(next_on, _mm256_loadu_pd(pos.start.as_ptr().add(c)), i, phi));
             let j0 = _mm256_min_pd(c_off, _mm256_add_pd(c_start, pen));
-            let j1 = _mm256_min_pd(c_off, c_on);
+            let j1 = if s.stop_ok { _mm256_min_pd(c_off, c_on) } else { c_on };
             _mm256_storeu_pd(out.cost0.as_mut_ptr().add(c), j0);
             _mm256_storeu_pd(out.cost1.as_mut_ptr().add(c), j1);
             _mm_storeu_ps(out.j0.as_mut_ptr().add(c), _mm256_cvtpd_ps(j0));
@@ -772,6 +776,7 @@ impl DpSolver {
                     start_ok: power_ok(s.p_bat_start),
                     phi: options.infeasible_penalty,
                     pen: options.start_penalty,
+                    stop_ok: !s.stop_refused,
                 };
                 let next = &self.next[..];
                 let (cur0, cur1) = self.cur.split_at_mut(g);
@@ -852,7 +857,15 @@ impl DpSolver {
         let (p_on, fuel_on) = s.with_ice(true, prev_on || layers == 1);
         let off = model.battery_step(soc, u, r, s.p_bat_off, profile.dt, false);
         let on = model.battery_step(soc, u, r, p_on, profile.dt, true);
-        let off = if s.ice_required { BatteryStep::Infeasible("TC1 starts the ICE (EM power)") } else { off };
+        let off = if s.ice_required {
+            BatteryStep::Infeasible("TC1 starts the ICE (EM power)")
+        } else if layers == 2 && prev_on && s.stop_refused && matches!(on, BatteryStep::Ok { .. }) {
+            // The HCU keeps a running ICE on at this EM power (ccu::scheduled_stop); only when
+            // running is itself infeasible is off left to the battery's verdict.
+            BatteryStep::Infeasible("the HCU does not stop a running ICE at this EM power")
+        } else {
+            off
+        };
         let c_off = match off {
             BatteryStep::Ok { soc, .. } => Some((interp(row(false), self.x0, self.inv_dx, soc), soc)),
             BatteryStep::Infeasible(_) => None,

@@ -28,7 +28,7 @@
 //! Everything that does not depend on the SOC is precalculated once per cycle into a
 //! [`CycleProfile`] (§3.4.3): per step and control, the battery power and the fuel mass.
 
-use hev_controller::ccu::TC1_POWER_MARGIN;
+use hev_controller::ccu::{TC1_POWER_MARGIN, TC5_POWER_MARGIN};
 use hev_controller::engine_speed::EngineSpeed;
 use hev_controller::pedal_map::PedalMap;
 use hev_cycle::Cycle;
@@ -146,6 +146,12 @@ pub struct StepPoint {
     /// electrical power above P_dchg − 30 kW): ICE off is not a control the vehicle can
     /// follow here, so the DP treats it as infeasible.
     pub ice_required: bool,
+    /// The HCU does not stop a running ICE in this step although the schedule asks for it
+    /// (`hev_controller::ccu::scheduled_stop`: the EM electrical power within TC3's threshold
+    /// P_dchg − 30 kW plus the 10 kW TC3/TC5 band, i.e. at or above P_dchg − 40 kW): after a
+    /// step with the ICE on, off is not a control the vehicle can follow here, the ICE keeps
+    /// running (fuelled) until the demand falls below it.
+    pub stop_refused: bool,
 }
 
 impl StepPoint {
@@ -474,6 +480,8 @@ impl QuasistaticModel {
             p_em = self.p_charge_max - self.aux;
         }
         let ice_required = p_em > self.p_discharge_max - TC1_POWER_MARGIN;
+        let stop_band = TC1_POWER_MARGIN - TC5_POWER_MARGIN;
+        let stop_refused = p_em >= self.p_discharge_max - TC1_POWER_MARGIN - stop_band;
         Ok(StepPoint {
             t,
             v,
@@ -484,6 +492,7 @@ impl QuasistaticModel {
             p_em,
             p_bat_off: p_em + self.aux,
             ice_required,
+            stop_refused,
             ..StepPoint::default()
         })
     }

@@ -142,14 +142,22 @@ fn unreachable_targets_are_clear_errors() {
     assert!(matches!(e, PcsError::Infeasible(_)), "{e}");
     assert!(e.to_string().contains("even with the ICE never on the SOC ends at 0.39"), "{e}");
     // ... unless a higher final SOC is accepted: then the plan is electric wherever TC1 does
-    // not start the ICE anyway (EM power above P_dchg - 30 kW, in the Extra High phase).
+    // not start the ICE anyway (EM power above P_dchg - 30 kW, in the Extra High phase), and
+    // where the HCU would not stop it again after such a start (EM power at or above
+    // P_dchg - 40 kW, `StepPoint::stop_refused`).
     let (m, prof) = profile(&d, &c);
     let mut o = DpOptions::from_data(&d, 0.9);
     o.accept_higher_final_soc = true;
     let p = solve(&m, &prof, &o).unwrap();
     let required: Vec<bool> = prof.steps.iter().map(|s| s.ice_required).collect();
     assert!(required.iter().any(|&r| r) && required.iter().filter(|&&r| r).count() < 30);
-    assert_eq!(p.schedule, required);
+    let mut expected = Vec::with_capacity(prof.len());
+    for s in &prof.steps {
+        let running = expected.last().copied().unwrap_or(false);
+        expected.push(s.ice_required || (running && s.stop_refused));
+    }
+    assert!(expected.iter().filter(|&&on| on).count() > required.iter().filter(|&&r| r).count());
+    assert_eq!(p.schedule, expected);
     // Charging from 0.35 to 0.95 in 300 s is impossible.
     let short = prof.truncated(300);
     let mut o = DpOptions::from_data(&d, 0.35);
@@ -237,5 +245,41 @@ fn series_only_option_marks_no_parallel_step() {
     // The same demand either way; only the ICE-on fields differ in the former parallel steps.
     for (a, b) in with.steps.iter().zip(&without.steps) {
         assert_eq!((a.v, a.t_em), (b.v, b.t_em));
+    }
+}
+
+#[test]
+fn a_plan_stops_a_running_ice_only_where_the_hcu_executes_the_stop() {
+    // The HCU executes the schedule's "off" for a running ICE only below TC3's threshold less
+    // the TC3/TC5 band (hev_controller::ccu::scheduled_stop: EM electrical power below
+    // P_dchg - 30 kW - 10 kW = 40 kW); above it the ICE keeps running, fuelled, until the
+    // demand falls. A plan that stops there is not followed: on 2 x WLTC from 0.9 (256
+    // points) the normal plan stopped the ICE at 1568 s and 3368 s at 49.5 kW, mid-way
+    // through an acceleration, and through the FMUs the ICE ran on for 6 s each time
+    // against the plan (67 g of fuel against the plan instead of 17 g).
+    use hev_controller::ccu::{TC1_POWER_MARGIN, TC5_POWER_MARGIN};
+    let d = data();
+    let c = Cycle::from_csv_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../cycles/wltc_3b_twice.csv")).unwrap();
+    let threshold = d.battery.power_discharge_max.value - TC1_POWER_MARGIN - (TC1_POWER_MARGIN - TC5_POWER_MARGIN);
+    let aux = d.vehicle.auxiliary_power.value;
+    for style in [0.0, 0.5, 1.0] {
+        let options = PlanOptions { grid: Some(256), style, ..PlanOptions::new(0.9) };
+        let p = hev_pcs::plan_cycle(&d, &c, &options, None).unwrap();
+        let m = QuasistaticModel::from_data(&d);
+        let prof = m.profile(&c, 1.0, style, &hev_pcs::StyleLine::from_data(&d)).unwrap();
+        let stops: Vec<(f64, f64)> = (1..p.schedule.len())
+            .filter(|&k| p.schedule[k - 1] && !p.schedule[k])
+            .map(|k| (prof.steps[k].t, prof.steps[k].p_bat_off - aux))
+            .collect();
+        assert!(!stops.is_empty(), "style {style}: the plan stops the ICE somewhere");
+        for &(t, p_em) in &stops {
+            assert!(
+                p_em < threshold,
+                "style {style}: the plan stops the running ICE at {t} s with the EM at {:.1} kW, where the HCU \
+                 keeps it running (scheduled stop only below {:.1} kW)",
+                p_em / 1e3,
+                threshold / 1e3
+            );
+        }
     }
 }

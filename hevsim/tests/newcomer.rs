@@ -241,11 +241,11 @@ fn pcs_gives_the_hcus_verdict() {
     let r = hevsim(&["pcs", "--cycle", &cycle("wltc_3b_twice.csv"), "--out", dir.to_str().unwrap()]);
     assert!(r.ok, "{}", r.stderr);
     assert!(
-        r.stderr.contains("warning: the planned SOC ends at 0.3306") && r.stderr.contains("raise --grid"),
+        r.stderr.contains("warning: the planned SOC ends at 0.3321") && r.stderr.contains("raise --grid"),
         "{}",
         r.stderr
     );
-    for row in ["SOC start / target / end 0.9000 / 0.3000 / 0.3306", "planned fuel", "ICE starts", "DP objective J_0"] {
+    for row in ["SOC start / target / end 0.9000 / 0.3000 / 0.3321", "planned fuel", "ICE starts", "DP objective J_0"] {
         assert!(r.stdout.contains(row), "{row}: {}", r.stdout);
     }
     let s = summary(&dir);

@@ -167,8 +167,9 @@ fn long_trip_ends_at_the_target_soc_with_less_fuel_than_strategy_1() {
 fn with_the_pcs_eco_uses_less_fuel_than_normal() {
     let (eco, normal) = (long_trip(2, ECO), long_trip(2, NORMAL));
     // Both start at 0.9 and end at the same SOC (within 0.002), so the fuel compares directly.
-    // Measured with the default 2 g start cost: 0.6406 vs 0.6427 kg (eco 0.3 % below normal,
-    // 1.2 % before the plant and synchronisation fixes of 2026-12-25; the 5 % and the
+    // Measured with the default 2 g start cost: 0.6405 vs 0.6413 kg (eco 0.1 % below normal;
+    // 0.3 % before the plan kept to the HCU's scheduled-stop threshold, 1.2 % before the
+    // plant and synchronisation fixes of 2026-12-25; the 5 % and the
     // thesis's 19 % do not hold, docs/pcs.md says why).
     assert!((eco.totals.soc_final - normal.totals.soc_final).abs() < 0.002);
     println!("PCS eco vs normal: {:+.2} %", 100.0 * (eco.totals.fuel_mass / normal.totals.fuel_mass - 1.0));
