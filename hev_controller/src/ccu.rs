@@ -12,7 +12,7 @@
 //! | On | Stopping | TC4 (3.67) (overcharging: no hysteresis), or SOC ≥ SOC_max |
 //! | On | Hysteresis | TC3 (3.66), unless the map or the SOC guard holds the ICE on |
 //! | Hysteresis | Stopping | TC6 (3.69) (its first clause after 1 s in Hysteresis), or SOC ≥ SOC_max |
-//! | Hysteresis | On | TC5 (3.68), or the map or the SOC guard asks for the ICE |
+//! | Hysteresis | On | TC5 (3.68), or the map or the SOC guard asks for the ICE (the map's return departs from §3.2.3, which leaves the hysteresis only by TC5 or TC6: docs/driveability.md, "Found and not adopted") |
 //! | Stopping | Off | ω_ICE < `stop_speed` (the EG has recuperated the shaft's kinetic energy) |
 //! | Stopping | Starting | TC1 or the SOC guard |
 //!
