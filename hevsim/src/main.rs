@@ -393,7 +393,7 @@ fn pcs(args: &PcsArgs) -> Result<(), String> {
     write("schedule.csv", plan.schedule_csv())?;
     write("summary.json", report.summary_json(&plan, data.fuel.density.value)?)?;
     print!("{}", report.table());
-    if let Some(w) = &report.warning {
+    for w in &report.warnings {
         eprintln!("hevsim: warning: {w}");
     }
     println!("  {:<24} {}, {}", "written", out.join("schedule.csv").display(), out.join("summary.json").display());

@@ -354,8 +354,9 @@ pub struct PcsReport {
     /// The DP's objective at the start, `cost_estimate_kg`.
     pub cost_estimate_kg: f64,
     pub cost_estimate_meaning: String,
-    /// The verdict's warning: the final SOC misses the target window (`None`: it does not).
-    pub warning: Option<String>,
+    /// The verdict's warnings, as a run's `summary.json` has them: the final SOC misses the
+    /// target window (empty: it does not).
+    pub warnings: Vec<String>,
 }
 
 impl PcsReport {
@@ -385,7 +386,7 @@ impl PcsReport {
             cost_estimate_meaning: "the DP's cost-to-go J_0 at the initial SOC (3.84)-(3.85), interpolated on the \
                                     SOC grid: planned fuel + start penalties + final-SOC penalty, in kg"
                 .to_owned(),
-            warning,
+            warnings: warning.into_iter().collect(),
         }
     }
 
@@ -424,7 +425,7 @@ impl PcsReport {
             ("SOC grid / solve time", format!("{} points / {:.2} s", self.grid, self.solve_time_s)),
         ];
         let mut text: String = rows.iter().map(|(k, v)| format!("  {k:<24} {v}\n")).collect();
-        if let Some(w) = &self.warning {
+        for w in &self.warnings {
             text.push_str(&format!("  {:<24} {w}\n", "warning"));
         }
         text

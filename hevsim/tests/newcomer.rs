@@ -249,13 +249,17 @@ fn pcs_gives_the_hcus_verdict() {
         assert!(r.stdout.contains(row), "{row}: {}", r.stdout);
     }
     let s = summary(&dir);
-    assert!(s["warning"].as_str().unwrap().contains("--soc-final 0.34"));
+    // One list of warnings under the key a run's summary.json uses too.
+    let w = s["warnings"].as_array().unwrap();
+    assert!(w.len() == 1 && w[0].as_str().unwrap().contains("--soc-final 0.34"), "{w:?}");
+    assert!(s.get("warning").is_none());
     assert_eq!(s["steps"], 3600);
     assert!(dir.join("schedule.csv").is_file());
     // The advice works: 256 points reach the window, without a warning.
     let r = hevsim(&["pcs", "--cycle", &cycle("wltc_3b_twice.csv"), "--grid", "256", "--out", dir.to_str().unwrap()]);
     assert!(r.ok && !r.stderr.contains("warning"), "{}", r.stderr);
     assert!((summary(&dir)["final_soc"].as_f64().unwrap() - 0.3).abs() <= 0.025);
+    assert_eq!(summary(&dir)["warnings"].as_array().map(Vec::len), Some(0));
     // Only a cycle the vehicle cannot drive is an error: 0 -> 60 m/s in 1 s.
     let bad = dir.join("impossible.csv");
     std::fs::write(&bad, "time_s,speed_mps,grade_rad,speed_limit_mps\n0,0,0,70\n1,60,0,70\n2,60,0,70\n").unwrap();
