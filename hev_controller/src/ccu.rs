@@ -110,6 +110,11 @@ pub const TC1_CURRENT_MARGIN: f64 = 50.0;
 /// TC5 (3.68): back from the hysteresis to on within these margins [W, A].
 pub const TC5_POWER_MARGIN: f64 = 20000.0;
 pub const TC5_CURRENT_MARGIN: f64 = 40.0;
+/// A stop the PCS schedules is executed only this far below the discharge limits [W, A]:
+/// TC3's margins (3.66) plus the band between TC3 and TC5 (3.68) ([`scheduled_stop`]; the
+/// PCS's model plans with the same threshold).
+pub const SCHEDULED_STOP_POWER_MARGIN: f64 = TC1_POWER_MARGIN + (TC1_POWER_MARGIN - TC5_POWER_MARGIN);
+pub const SCHEDULED_STOP_CURRENT_MARGIN: f64 = TC1_CURRENT_MARGIN + (TC1_CURRENT_MARGIN - TC5_CURRENT_MARGIN);
 
 /// TC1 (3.64): start — EM power or current near the discharge limits, or kickdown, while
 /// the battery is not near its charge limits. Written clause by clause as printed (3.64).
@@ -134,8 +139,7 @@ pub fn tc3(l: &TcLimits, s: &Signals) -> bool {
 /// separates TC3 from TC5 in (3.66)/(3.68), so that a demand hovering at TC1's start
 /// threshold (P_dchg − 30 kW) does not stop and restart the ICE every few tenths of a second.
 pub fn scheduled_stop(l: &TcLimits, s: &Signals) -> bool {
-    let band = (TC1_POWER_MARGIN - TC5_POWER_MARGIN, TC1_CURRENT_MARGIN - TC5_CURRENT_MARGIN);
-    s.p_em < l.p_dchg - TC1_POWER_MARGIN - band.0 && s.i_em < l.i_dchg - TC1_CURRENT_MARGIN - band.1
+    s.p_em < l.p_dchg - SCHEDULED_STOP_POWER_MARGIN && s.i_em < l.i_dchg - SCHEDULED_STOP_CURRENT_MARGIN
 }
 
 /// TC4 (3.67): overcharging — straight to off, no hysteresis.

@@ -337,8 +337,8 @@ fn costs(
             let c_on = s.fuel_on + cost_at(next_on, pos.on[c], i, s.phi);
             // Layer 0: the ICE was off, "on" is a start; layer 1: it was running.
             let c_start = s.fuel_start + cost_at(next_on, pos.start[c], i, s.phi);
+            let j0 = c_off.min(c_start + s.pen);
             let j1 = if s.stop_ok { c_off.min(c_on) } else { c_on };
-            let (j0, j1) = (c_off.min(c_start + s.pen), j1);
             (out.cost0[c], out.j0[c]) = (j0, j0 as f32);
             (out.cost1[c], out.j1[c]) = (j1, j1 as f32);
         }

@@ -28,7 +28,7 @@
 //! Everything that does not depend on the SOC is precalculated once per cycle into a
 //! [`CycleProfile`] (§3.4.3): per step and control, the battery power and the fuel mass.
 
-use hev_controller::ccu::{TC1_POWER_MARGIN, TC5_POWER_MARGIN};
+use hev_controller::ccu::{SCHEDULED_STOP_POWER_MARGIN, TC1_POWER_MARGIN};
 use hev_controller::engine_speed::EngineSpeed;
 use hev_controller::pedal_map::PedalMap;
 use hev_cycle::Cycle;
@@ -147,8 +147,8 @@ pub struct StepPoint {
     /// follow here, so the DP treats it as infeasible.
     pub ice_required: bool,
     /// The HCU does not stop a running ICE in this step although the schedule asks for it
-    /// (`hev_controller::ccu::scheduled_stop`: the EM electrical power within TC3's threshold
-    /// P_dchg − 30 kW plus the 10 kW TC3/TC5 band, i.e. at or above P_dchg − 40 kW): after a
+    /// (`hev_controller::ccu::scheduled_stop`: the EM electrical power at or above
+    /// P_dchg − `SCHEDULED_STOP_POWER_MARGIN`, TC3's 30 kW plus the 10 kW TC3/TC5 band): after a
     /// step with the ICE on, off is not a control the vehicle can follow here, the ICE keeps
     /// running (fuelled) until the demand falls below it.
     pub stop_refused: bool,
@@ -480,8 +480,7 @@ impl QuasistaticModel {
             p_em = self.p_charge_max - self.aux;
         }
         let ice_required = p_em > self.p_discharge_max - TC1_POWER_MARGIN;
-        let stop_band = TC1_POWER_MARGIN - TC5_POWER_MARGIN;
-        let stop_refused = p_em >= self.p_discharge_max - TC1_POWER_MARGIN - stop_band;
+        let stop_refused = p_em >= self.p_discharge_max - SCHEDULED_STOP_POWER_MARGIN;
         Ok(StepPoint {
             t,
             v,

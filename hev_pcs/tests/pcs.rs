@@ -257,19 +257,18 @@ fn a_plan_stops_a_running_ice_only_where_the_hcu_executes_the_stop() {
     // points) the normal plan stopped the ICE at 1568 s and 3368 s at 49.5 kW, mid-way
     // through an acceleration, and through the FMUs the ICE ran on for 6 s each time
     // against the plan (67 g of fuel against the plan instead of 17 g).
-    use hev_controller::ccu::{TC1_POWER_MARGIN, TC5_POWER_MARGIN};
     let d = data();
     let c = Cycle::from_csv_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../cycles/wltc_3b_twice.csv")).unwrap();
-    let threshold = d.battery.power_discharge_max.value - TC1_POWER_MARGIN - (TC1_POWER_MARGIN - TC5_POWER_MARGIN);
-    let aux = d.vehicle.auxiliary_power.value;
+    let threshold = d.battery.power_discharge_max.value - hev_controller::ccu::SCHEDULED_STOP_POWER_MARGIN;
+    let m = QuasistaticModel::from_data(&d);
+    let line = hev_pcs::StyleLine::from_data(&d);
     for style in [0.0, 0.5, 1.0] {
         let options = PlanOptions { grid: Some(256), style, ..PlanOptions::new(0.9) };
         let p = hev_pcs::plan_cycle(&d, &c, &options, None).unwrap();
-        let m = QuasistaticModel::from_data(&d);
-        let prof = m.profile(&c, 1.0, style, &hev_pcs::StyleLine::from_data(&d)).unwrap();
+        let prof = m.profile(&c, 1.0, style, &line).unwrap();
         let stops: Vec<(f64, f64)> = (1..p.schedule.len())
             .filter(|&k| p.schedule[k - 1] && !p.schedule[k])
-            .map(|k| (prof.steps[k].t, prof.steps[k].p_bat_off - aux))
+            .map(|k| (prof.steps[k].t, prof.steps[k].p_em))
             .collect();
         assert!(!stops.is_empty(), "style {style}: the plan stops the ICE somewhere");
         for &(t, p_em) in &stops {

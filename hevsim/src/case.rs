@@ -275,9 +275,7 @@ pub fn run_case(
     observers: &mut [&mut dyn Observer],
 ) -> Result<Summary, String> {
     let started = std::time::Instant::now();
-    if !(case.step.is_finite() && case.step > 0.0) {
-        return Err(format!("step {}: must be a positive time", case.step));
-    }
+    crate::cosim::positive_time("step", case.step)?;
     let (mut stimulus, label): (Box<dyn Stimulus>, String) = match &case.drive {
         CaseDrive::Manoeuvre(name) => (Box::new(Manoeuvre::named(name)?), name.clone()),
         CaseDrive::Cycle(path) => {
@@ -313,8 +311,8 @@ pub fn run_case(
         let strategy = last_value(&settings, "strategy").and_then(|s| s.parse().ok()).unwrap_or(0);
         let style = case.style.clone().unwrap_or_else(|| style_label(&settings));
         let duration = stimulus.duration();
-        if let Some(stop) = case.stop.filter(|s| !(s.is_finite() && *s > 0.0)) {
-            return Err(format!("stop {stop}: must be a positive time"));
+        if let Some(stop) = case.stop {
+            crate::cosim::positive_time("stop", stop)?;
         }
         let stop = case.stop.unwrap_or(duration).min(duration);
         let rows = observers.iter().any(|o| o.wants_rows());

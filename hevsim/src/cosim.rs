@@ -308,16 +308,22 @@ impl Inbox {
     }
 }
 
+/// `value` if it is a finite time above zero; else the error "`what` `value`: must be a
+/// positive time" (a step, a stop or an output interval of the CLI, a sweep, Python).
+pub fn positive_time(what: &str, value: f64) -> Result<f64, String> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(format!("{what} {value}: must be a positive time"))
+    }
+}
+
 /// The number of communication steps of `h` from 0 to `stop`: an error unless both are
 /// positive and finite and `h` divides `stop` (to 1e-9 of a step), since the last step would
 /// otherwise end past the stop time (which the FMUs refuse) or short of it.
 pub fn steps_to(stop: f64, h: f64) -> Result<u64, String> {
-    if !(h.is_finite() && h > 0.0) {
-        return Err(format!("communication step {h} s: must be a positive time"));
-    }
-    if !(stop.is_finite() && stop > 0.0) {
-        return Err(format!("stop time {stop} s: must be a positive time"));
-    }
+    positive_time("communication step [s]", h)?;
+    positive_time("stop time [s]", stop)?;
     let steps = stop / h;
     let n = steps.round();
     if (steps - n).abs() > 1e-9 * steps.max(1.0) || n < 1.0 {
@@ -722,9 +728,7 @@ impl CoSimulation {
     /// initial outputs computed from its own inputs).
     pub fn new(config: Config, stop_time: f64, first: Drive) -> Result<Self, String> {
         steps_to(stop_time, config.step)?;
-        if !(config.output_interval.is_finite() && config.output_interval > 0.0) {
-            return Err(format!("output interval {} s: must be a positive time", config.output_interval));
-        }
+        positive_time("output interval [s]", config.output_interval)?;
         let plant_dir = UnpackedFmu::open(&config.plant_fmu)?;
         let hcu_dir = UnpackedFmu::open(&config.hcu_fmu)?;
         let plant_md = plant_dir.description.clone();

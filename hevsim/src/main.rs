@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use hevsim::cosim::{CoSimulation, Config, Order, Setting, Stimulus, Threads};
+use hevsim::cosim::{positive_time, CoSimulation, Config, Order, Setting, Stimulus, Threads};
 use hevsim::cycle::CycleStimulus;
 use hevsim::manoeuvre::Manoeuvre;
 
@@ -548,15 +548,11 @@ fn run(args: &RunArgs, profile: bool) -> Result<(), String> {
             (Box::new(cycle), label, Some(path))
         }
     };
-    if !(args.step.is_finite() && args.step > 0.0) {
-        return Err(format!("--step {}: must be a positive time", args.step));
+    positive_time("--step", args.step)?;
+    if let Some(stop) = args.stop {
+        positive_time("--stop", stop)?;
     }
-    if let Some(stop) = args.stop.filter(|s| !(s.is_finite() && *s > 0.0)) {
-        return Err(format!("--stop {stop}: must be a positive time"));
-    }
-    if !(args.output_interval.is_finite() && args.output_interval > 0.0) {
-        return Err(format!("--output-interval {}: must be a positive time", args.output_interval));
-    }
+    positive_time("--output-interval", args.output_interval)?;
     let stop = args.stop.unwrap_or(stimulus.duration()).min(stimulus.duration());
     // A package brings its own FMUs (no default folder to look for then).
     let fmu_dir = match (&args.fmu_dir, &args.ssp) {

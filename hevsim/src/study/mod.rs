@@ -135,9 +135,7 @@ fn prepare_cycles(options: &StudyOptions) -> Result<Vec<(&'static str, &'static 
 /// run.
 pub fn run_study(options: &StudyOptions, progress: &(dyn Fn(&str) + Sync)) -> Result<StudyReport, String> {
     let started = std::time::Instant::now();
-    if !(options.step.is_finite() && options.step > 0.0) {
-        return Err(format!("step {}: must be a positive time", options.step));
-    }
+    crate::cosim::positive_time("step", options.step)?;
     for fmu in ["hev_vehicle.fmu", "hev_hcu.fmu"] {
         let p = options.fmu_dir.join(fmu);
         if !p.is_file() {

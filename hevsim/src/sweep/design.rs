@@ -309,9 +309,7 @@ impl Design {
             return Err(err("no cycle: give `cycle = \"FILE\"` or a cycle factor".to_owned()));
         }
         if let Some(stop) = file.stop {
-            if !(stop.is_finite() && stop > 0.0) {
-                return Err(err(format!("stop {stop}: must be a positive time")));
-            }
+            crate::cosim::positive_time("stop", stop).map_err(err)?;
         }
         Ok(Design {
             name: file.name.clone().unwrap_or_else(|| default_name.to_owned()),
